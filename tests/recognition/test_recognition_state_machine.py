@@ -73,7 +73,8 @@ def test_walk_sit_and_stand_up_are_logged_with_evidence() -> None:
         (HumanState.WALKING, HumanState.SITTING),
         (HumanState.SITTING, HumanState.WALKING),
     ]
-    assert [t.reason for t in log] == ["moving", "hcrf_sit", "stood_up"]
+    assert [t.reason for t in log] == ["started", "hcrf_sit", "stood_up"]
+    assert log[0].stamp_s == pytest.approx(DT_S)  # the second frame at walking speed
     sit = log[1]
     assert sit.seat_id == "chair1"
     assert sit.evidence["p_sit"] >= 0.5 and sit.evidence["seat_distance_m"] <= 1.0
@@ -84,6 +85,19 @@ def test_walk_sit_and_stand_up_are_logged_with_evidence() -> None:
     assert states[-1] is HumanState.WALKING
 
 
+def test_setting_off_needs_consecutive_fast_frames() -> None:
+    machine = StateMachine(MODEL, StateMachineConfig(start_frames=3))
+    spike = _stream(np.array([0.0, 0.5, 0.0, 0.5, 0.5, 0.0]), np.full(6, 3.0), np.full(6, 1.5))
+    assert [machine.update_features(f) for f in spike] == [HumanState.INITIAL] * 6  # never 3 in a row
+    machine = StateMachine(MODEL, StateMachineConfig(start_frames=3))
+    off = _stream(np.array([0.0, 0.1, 0.35, 0.4, 0.45, 0.5]), np.full(6, 3.0), np.full(6, 1.5))
+    states = [machine.update_features(f) for f in off]
+    assert states == [HumanState.INITIAL] * 4 + [HumanState.WALKING] * 2
+    assert machine.transitions[0].reason == "started" and machine.transitions[0].evidence["speed_mps"] == 0.45
+    with pytest.raises(ValueError, match="start_frames"):
+        StateMachineConfig(start_frames=0)
+
+
 def test_nan_and_coasting_windows_cause_no_transition() -> None:
     frames = _walk_sit_leave()
     # Knock out every fifth frame of the sampled stream (a NaN distance) ...
@@ -91,7 +105,8 @@ def test_nan_and_coasting_windows_cause_no_transition() -> None:
         StateFeatures(f.stamp_s, f.speed_mps, math.nan, f.seat_angle_rad, f.seat_id) if i % 8 == 0 else f
         for i, f in enumerate(frames)
     ]
-    machine = StateMachine(MODEL, StateMachineConfig())
+    # (the "started" rule needs start_frames good frames in a row: never 8 here)
+    machine = StateMachine(MODEL, StateMachineConfig(start_frames=8))
     assert all(machine.update_features(f) is HumanState.INITIAL for f in broken)
     assert machine.transitions == ()
     # ... or mark the target coasting: nothing happens either.

@@ -96,6 +96,21 @@ def test_acceleration_and_speed_limits():
     assert limit_twist(prev, Twist2D(math.nan, 0.0, math.inf), cfg, dt).vx_mps < prev.vx_mps  # NaN = stop
 
 
+def test_braking_is_bounded_by_the_deceleration_limit():
+    cfg = RobotConfig(max_speed_mps=1.5, max_accel_mps2=1.0, max_decel_mps2=2.0)
+    dt = 0.025
+    moving = Twist2D(1.2, 0.0, 0.0)
+    stopped = limit_twist(moving, Twist2D(), cfg, dt)
+    assert stopped.vx_mps == pytest.approx(1.2 - 2.0 * dt) and stopped.vy_mps == 0.0
+    faster = limit_twist(moving, Twist2D(1.5, 0.0, 0.0), cfg, dt)
+    assert faster.vx_mps == pytest.approx(1.2 + 1.0 * dt)
+    # turning: the sideways part of the change is an acceleration, the slowing part braking
+    turned = limit_twist(moving, Twist2D(0.0, 1.2, 0.0), cfg, dt)
+    assert turned.vx_mps == pytest.approx(1.2 - 2.0 * dt) and turned.vy_mps == pytest.approx(1.0 * dt)
+    # from rest everything is acceleration
+    assert limit_twist(Twist2D(), Twist2D(-1.0, 0.0, 0.0), cfg, dt).vx_mps == pytest.approx(-1.0 * dt)
+
+
 def test_twist_increment_is_exact_on_an_arc():
     inc = twist_increment(Twist2D(1.0, 0.0, 1.0), math.pi)  # half a circle of radius 1
     assert inc.x_m == pytest.approx(0.0, abs=1e-12) and inc.y_m == pytest.approx(2.0)

@@ -37,7 +37,8 @@ def test_robot_locks_on_and_follows_the_walking_target() -> None:
         distances.append(truth.robot.distance_to(truth.target.pose))
     assert report.lock is LockState.LOCKED
     assert truth.robot.x_m > 3.0  # it moved along the corridor behind the target
-    assert 0.6 < float(np.median(distances[-80:])) < 2.0
+    # 1.0 m behind (the paper's distance): the pursuit of the moving follow goal keeps pace
+    assert 0.85 < float(np.median(distances[-80:])) < 1.25
 
 
 def test_stale_or_corrupt_scans_stop_the_robot_without_raising() -> None:
@@ -70,3 +71,4 @@ def test_adaptive_trial_goes_to_the_waiting_position_and_follow_only_does_not() 
     assert with_.measures["screen_in_reach"] == 1.0
     assert with_.measures["final_bearing_error_deg"] < 20.0  # front-left or front-right
     assert with_.measures["face_time_s"] < 1.0  # it passes the face, it does not stand there
+    assert with_.outcome == "settled"  # and stands still there, not hunting round the goal

@@ -11,10 +11,15 @@ limits (or, where pursuit would cut a corner into an obstacle, stop-and-go along
 exact polyline). Every trajectory of either planner is then judged by the same (x, y, t)
 checker against the map and the people predicted at constant velocity.
 
+RRT* runs twice: with the fixed budget, and with *the same budget* as ours, i.e. on each
+problem exactly the CPU time our cold plan took there.
+
 Figures: success rate (a valid trajectory returned), planning time, path length
 over the *arrival-time optimum* (the steepest-descent path of the full-resolution
 clearance-weighted arrival-time field from the same start, which ignores people),
-and the smallest footprint-to-obstacle and footprint-to-person gaps.
+the trajectory's duration (start at rest to rest at the goal, under the same limits),
+and the smallest footprint-to-obstacle and footprint-to-person gaps; and, problem by
+problem, the cold plans of both compared where both succeeded.
 """
 
 from __future__ import annotations
@@ -146,12 +151,14 @@ class TrajectoryScore:
     Attributes:
         valid: collision-free in (x, y, t) and ends at rest within tolerance of the goal.
         length_m: path length (m).
+        duration_s: time from the start to the end of the trajectory, at rest at the goal (s).
         map_gap_m: smallest gap between the footprint and a blocked cell's surface (m).
         people_gap_m: smallest gap between the footprint and a person's disc (m), inf without people.
     """
 
     valid: bool
     length_m: float
+    duration_s: float
     map_gap_m: float
     people_gap_m: float
 
@@ -173,7 +180,7 @@ def score_trajectory(traj: Trajectory, goal: Pose2D, checker: CollisionChecker, 
         d = np.hypot(pts[:, 0, None] - (pos[:, 0] + vel[:, 0] * t), pts[:, 1, None] - (pos[:, 1] + vel[:, 1] * t))
         gaps = (d - rad[None, :] - checker.robot_radius_m)[inside]
         people_gap = float(gaps.min()) if gaps.size else math.inf
-    return TrajectoryScore(ok and end_ok, traj.length_m, map_gap, people_gap)
+    return TrajectoryScore(ok and end_ok, traj.length_m, traj.duration_s, map_gap, people_gap)
 
 
 def optimum_length(field: ArrivalField, start: Pose2D, tolerance_m: float) -> float:
@@ -291,15 +298,24 @@ def reference_field(problem: PlanningProblem, cfg: PlannerConfig) -> ArrivalFiel
     return arrival_time_field(problem.grid, np.array([problem.goal.x_m, problem.goal.y_m]), full)
 
 
+@dataclass(frozen=True)
+class ColdResult:
+    """One problem's cold plan: its length over the optimum and duration (None: failed), its CPU time (s)."""
+
+    ratio: float | None
+    duration_s: float | None
+    cpu_s: float
+
+
 def run_ours(
     problems: Sequence[PlanningProblem],
     cfg: PlannerConfig,
     seed: int,
     replans: int,
-) -> tuple[dict[str, Any], list[float | None]]:
+) -> tuple[dict[str, Any], list[ColdResult]]:
     """Our planner on every problem: one cold plan, then ``replans`` warm replans 0.2 s apart.
 
-    Returns the summary and, per problem, the cold plan's length ratio (None if it failed).
+    Returns the summary and, per problem, the cold plan's :class:`ColdResult`.
     """
     successes: list[bool] = []
     times: list[float] = []
@@ -308,7 +324,7 @@ def run_ours(
     cold_ok: list[bool] = []
     cold_cpu: list[float] = []
     warm_cpu: list[float] = []
-    cold_ratio: list[float | None] = []
+    cold: list[ColdResult] = []
     warm_times: list[float] = []
     ratios: list[float] = []
     map_gaps: list[float] = []
@@ -337,7 +353,7 @@ def run_ours(
                 successes.append(False)
                 if k == 0:
                     cold_ok.append(False)
-                    cold_ratio.append(None)
+                    cold.append(ColdResult(None, None, cpu / 1e3))
                 break
             if planner.last_stats is not None:
                 sources[planner.last_stats.source] = sources.get(planner.last_stats.source, 0) + 1
@@ -347,7 +363,7 @@ def run_ours(
             ratio = sc.length_m / max(optimum_length(ref, start, cfg.goal_tolerance_m), 1e-6) if sc.valid else None
             if k == 0:
                 cold_ok.append(sc.valid)
-                cold_ratio.append(ratio)
+                cold.append(ColdResult(ratio, sc.duration_s if sc.valid else None, cpu / 1e3))
             if ratio is not None:
                 ratios.append(ratio)
                 map_gaps.append(sc.map_gap_m)
@@ -372,15 +388,15 @@ def run_ours(
     out["warm_plan_cpu_ms_median"] = float(np.median(warm_cpu)) if warm_cpu else None
     out["cold_success_rate"] = float(np.mean(cold_ok)) if cold_ok else None
     out["winning_candidate_counts"] = sources
-    return out, cold_ratio
+    return out, cold
 
 
 def run_rrtstar(
-    problems: Sequence[PlanningProblem], cfg: PlannerConfig, budget_s: float, seed: int
-) -> tuple[dict[str, Any], list[float | None]]:
-    """OMPL's RRT* on every problem (cold), ``budget_s`` of CPU time each, and the per-problem length ratios.
+    problems: Sequence[PlanningProblem], cfg: PlannerConfig, budgets_s: Sequence[float], seed: int
+) -> tuple[dict[str, Any], list[ColdResult]]:
+    """OMPL's RRT* on every problem (cold), ``budgets_s[i]`` of CPU time for problem ``i``, and per-problem results.
 
-    Without OMPL: ``{"available": False, "reason": ...}`` and no ratios.
+    Without OMPL: ``{"available": False, "reason": ...}`` and no results.
     """
     try:
         from ompl import base as ob
@@ -396,8 +412,8 @@ def run_rrtstar(
     ratios: list[float] = []
     map_gaps: list[float] = []
     people_gaps: list[float] = []
-    per_problem: list[float | None] = []
-    for prob in problems:
+    per_problem: list[ColdResult] = []
+    for prob, budget_s in zip(problems, budgets_s, strict=True):
         grid = prob.grid
         checker = CollisionChecker.build(
             grid,
@@ -435,7 +451,7 @@ def run_rrtstar(
         t0, c0 = time.perf_counter(), time.thread_time()
         # The budget is CPU time of this thread (the machine may be shared), checked by OMPL
         # between iterations; wall-clock time is reported beside it.
-        solved = ss.solve(ob.PlannerTerminationCondition(lambda c0=c0: time.thread_time() - c0 >= budget_s))
+        solved = ss.solve(ob.PlannerTerminationCondition(lambda c0=c0, b=budget_s: time.thread_time() - c0 >= b))
         exact = bool(solved) and ss.haveExactSolutionPath()
         traj = None
         if exact:
@@ -447,21 +463,50 @@ def run_rrtstar(
         cpu_times.append(1e3 * (time.thread_time() - c0))
         if traj is None:
             successes.append(False)
-            per_problem.append(None)
+            per_problem.append(ColdResult(None, None, cpu_times[-1] / 1e3))
             continue
         sc = score_trajectory(traj, prob.goal, checker, cfg)
         successes.append(sc.valid)
-        per_problem.append(None)
+        per_problem.append(ColdResult(None, None, cpu_times[-1] / 1e3))
         if sc.valid:
             ratio = sc.length_m / max(optimum_length(ref, prob.start, cfg.goal_tolerance_m), 1e-6)
-            per_problem[-1] = ratio
+            per_problem[-1] = ColdResult(ratio, sc.duration_s, cpu_times[-1] / 1e3)
             ratios.append(ratio)
             map_gaps.append(sc.map_gap_m)
             people_gaps.append(sc.people_gap_m)
     out = _summary(successes, times, cpu_times, ratios, map_gaps, people_gaps)
     out["available"] = True
-    out["budget_ms"] = 1e3 * budget_s
+    out["budget_ms_median"] = 1e3 * float(np.median(budgets_s)) if len(budgets_s) else None
     return out, per_problem
+
+
+def paired_comparison(ours: Sequence[ColdResult], theirs: Sequence[ColdResult]) -> dict[str, Any]:
+    """Cold plans of both planners on the same problems: success, and length and duration where both succeeded."""
+    both = [(a, b) for a, b in zip(ours, theirs, strict=True) if a.ratio is not None and b.ratio is not None]
+    out: dict[str, Any] = {
+        "problems": len(ours),
+        "ours_success_rate": float(np.mean([a.ratio is not None for a in ours])) if ours else None,
+        "rrtstar_success_rate": float(np.mean([b.ratio is not None for b in theirs])) if theirs else None,
+        "both_succeeded": len(both),
+    }
+    if both:
+        ratio = np.array([[a.ratio, b.ratio] for a, b in both], dtype=np.float64)
+        dur = np.array([[a.duration_s, b.duration_s] for a, b in both], dtype=np.float64)
+        out.update(
+            {
+                "ours_length_ratio_median": float(np.median(ratio[:, 0])),
+                "rrtstar_length_ratio_median": float(np.median(ratio[:, 1])),
+                "ours_length_ratio_mean": float(np.mean(ratio[:, 0])),
+                "rrtstar_length_ratio_mean": float(np.mean(ratio[:, 1])),
+                "ours_shorter_fraction": float(np.mean(ratio[:, 0] < ratio[:, 1])),
+                "ours_duration_s_median": float(np.median(dur[:, 0])),
+                "rrtstar_duration_s_median": float(np.median(dur[:, 1])),
+                "duration_ratio_median": float(np.median(dur[:, 0] / dur[:, 1])),
+                "ours_faster_fraction": float(np.mean(dur[:, 0] < dur[:, 1])),
+                "rrtstar_faster_fraction": float(np.mean(dur[:, 1] < dur[:, 0])),
+            }
+        )
+    return out
 
 
 def run_planning_benchmark(per_map: int, seed: int, replans: int, budget_s: float, with_ompl: bool) -> dict[str, Any]:
@@ -471,25 +516,17 @@ def run_planning_benchmark(per_map: int, seed: int, replans: int, budget_s: floa
     maps = benchmark_maps(rng)
     problems = make_problems(maps, per_map, cfg, rng)
     ours, ours_cold = run_ours(problems, cfg, seed, replans)
-    rrt: dict[str, Any]
-    rrt_cold: list[float | None] = []
+    rrt: dict[str, Any] = {"available": False, "reason": "skipped (--no-ompl)"}
+    matched: dict[str, Any] = dict(rrt)
+    paired: dict[str, Any] = {}
+    paired_matched: dict[str, Any] = {}
     if with_ompl:
-        rrt, rrt_cold = run_rrtstar(problems, cfg, budget_s, seed)
-    else:
-        rrt = {"available": False, "reason": "skipped (--no-ompl)"}
-    both = [(a, b) for a, b in zip(ours_cold, rrt_cold, strict=False) if a is not None and b is not None]
-    paired: dict[str, Any] = {"problems": len(both)}
-    if both:
-        arr = np.asarray(both)
-        paired.update(
-            {
-                "ours_length_ratio_median": float(np.median(arr[:, 0])),
-                "rrtstar_length_ratio_median": float(np.median(arr[:, 1])),
-                "ours_length_ratio_mean": float(np.mean(arr[:, 0])),
-                "rrtstar_length_ratio_mean": float(np.mean(arr[:, 1])),
-                "ours_shorter_fraction": float(np.mean(arr[:, 0] < arr[:, 1])),
-            }
-        )
+        rrt, rrt_cold = run_rrtstar(problems, cfg, [budget_s] * len(problems), seed)
+        if rrt_cold:
+            paired = paired_comparison(ours_cold, rrt_cold)
+            # the same time budget: RRT* gets, problem by problem, the CPU time our cold plan took
+            matched, matched_cold = run_rrtstar(problems, cfg, [c.cpu_s for c in ours_cold], seed)
+            paired_matched = paired_comparison(ours_cold, matched_cold)
     return {
         "problems": len(problems),
         "maps": [name for name, _ in maps],
@@ -497,5 +534,7 @@ def run_planning_benchmark(per_map: int, seed: int, replans: int, budget_s: floa
         "replans_per_problem": replans,
         "ours": ours,
         "rrtstar": rrt,
-        "cold_plans_both_succeeded": paired,
+        "rrtstar_same_budget": matched,
+        "cold_plans_vs_rrtstar": paired,
+        "cold_plans_vs_rrtstar_same_budget": paired_matched,
     }

@@ -11,6 +11,9 @@ Transitions happen only on sampled frames (:mod:`attendant.recognition.online`) 
 evidence is complete: a missing or coasting frame, or a NaN feature, never causes one.
 
 - moving: the mean speed of the window is at least ``walk_speed_mps``.
+- started (from INITIAL only): ``start_frames`` consecutive measured frames at least
+  ``walk_speed_mps`` fast. A person who sets off is followed at once, without waiting for a
+  full window (0.8 s), which would leave the robot that much behind a walker.
 - stopped: every frame of the window is slower than ``stop_speed_mps``.
 - HCRF sit: ``sit_windows`` consecutive windows with ``P(sit) >= sit_threshold`` whose
   last frame is within ``max_sit_distance_m`` of a seat.
@@ -56,6 +59,8 @@ class StateMachineConfig:
         dwell_max_distance_m: how close to the seat's front-centre the dwelling person must be
             (m); 0.8 m covers a person sitting at the end of a 1.5 m bench, whose tracked legs
             are 0.2 m in front of it and 0.55 m to the side of the centre.
+        start_frames: consecutive measured frames (one per :meth:`StateMachine.update`) at
+            walking speed that take INITIAL to WALKING without a full window.
     """
 
     recognizer: RecognizerConfig = field(default_factory=RecognizerConfig)
@@ -67,10 +72,13 @@ class StateMachineConfig:
     use_standing: bool = True
     dwell_sit_s: float = 3.0
     dwell_max_distance_m: float = 0.8
+    start_frames: int = 2
 
     def __post_init__(self) -> None:
         if self.sit_windows < 1:
             raise ValueError(f"sit_windows must be >= 1, got {self.sit_windows}")
+        if self.start_frames < 1:
+            raise ValueError(f"start_frames must be >= 1, got {self.start_frames}")
         for name in ("walk_speed_mps", "stop_speed_mps", "leave_distance_m"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -89,7 +97,8 @@ class Transition:
         stamp_s: time of the frame that caused it (s).
         from_state: state before.
         to_state: state after.
-        reason: the rule that fired (``moving``, ``stopped``, ``hcrf_sit``, ``stood_up``).
+        reason: the rule that fired (``started``, ``moving``, ``stopped``, ``hcrf_sit``,
+            ``stood_up``, ``dwell_at_seat``).
         evidence: the numbers the rule saw (speeds m/s, distances m, probabilities).
         seat_id: the seat concerned, if any.
     """
@@ -113,6 +122,7 @@ class StateMachine:
         self.last_score: WindowScore | None = None
         self._log: list[Transition] = []
         self._dwell_since_s: float | None = None
+        self._fast_frames = 0
 
     @property
     def transitions(self) -> tuple[Transition, ...]:
@@ -125,6 +135,13 @@ class StateMachine:
 
     def update_features(self, features: StateFeatures) -> HumanState:
         """One control cycle from precomputed features; returns the (possibly new) state."""
+        if self.state is HumanState.INITIAL:
+            fast = features.valid and features.speed_mps >= self.config.walk_speed_mps
+            self._fast_frames = self._fast_frames + 1 if fast else 0
+            if self._fast_frames >= self.config.start_frames:
+                evidence = {"speed_mps": features.speed_mps, "frames": float(self._fast_frames)}
+                self._log.append(Transition(features.stamp_s, self.state, HumanState.WALKING, "started", evidence))
+                self.state = HumanState.WALKING
         score = self.recognizer.update(features)
         if score is None:
             return self.state

@@ -117,11 +117,15 @@ class RobotConfig:
     """An omnidirectional base: velocity and acceleration limits, circular footprint.
 
     ``max_speed_mps`` bounds the norm of ``(vx, vy)``; ``max_accel_mps2`` the norm of its
-    change per second; ``max_yaw_rate_radps`` / ``max_yaw_accel_radps2`` bound ``wz``.
+    change per second, except the part of the change that slows the base along its current
+    motion, which ``max_decel_mps2`` bounds (bases brake harder than they speed up: Nav2's
+    velocity smoother allows 2.5 m/s^2 by default); ``max_yaw_rate_radps`` /
+    ``max_yaw_accel_radps2`` bound ``wz``.
     """
 
     max_speed_mps: float = 1.2
     max_accel_mps2: float = 1.0
+    max_decel_mps2: float = 2.0
     max_yaw_rate_radps: float = 1.5
     max_yaw_accel_radps2: float = 2.0
     footprint_radius_m: float = 0.3
@@ -130,6 +134,7 @@ class RobotConfig:
         for name in (
             "max_speed_mps",
             "max_accel_mps2",
+            "max_decel_mps2",
             "max_yaw_rate_radps",
             "max_yaw_accel_radps2",
             "footprint_radius_m",

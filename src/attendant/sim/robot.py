@@ -29,9 +29,10 @@ class RobotState:
 def limit_twist(current: Twist2D, command: Twist2D, cfg: RobotConfig, dt_s: float) -> Twist2D:
     """The velocity reached after ``dt_s`` when commanded ``command`` from ``current``.
 
-    The linear change is bounded in norm by ``max_accel_mps2 * dt``, the yaw-rate change by
-    ``max_yaw_accel_radps2 * dt``; the result is within the speed limits. Non-finite
-    commands count as zero.
+    The linear change splits into braking (its component against the current velocity),
+    bounded in norm by ``max_decel_mps2 * dt``, and the rest, bounded by ``max_accel_mps2 *
+    dt``; the yaw-rate change is bounded by ``max_yaw_accel_radps2 * dt``; the result is
+    within the speed limits. Non-finite commands count as zero.
     """
     vx, vy, wz = (v if math.isfinite(v) else 0.0 for v in (command.vx_mps, command.vy_mps, command.wz_radps))
     speed = math.hypot(vx, vy)
@@ -39,10 +40,19 @@ def limit_twist(current: Twist2D, command: Twist2D, cfg: RobotConfig, dt_s: floa
         vx, vy = vx * cfg.max_speed_mps / speed, vy * cfg.max_speed_mps / speed
     wz = min(max(wz, -cfg.max_yaw_rate_radps), cfg.max_yaw_rate_radps)
     dvx, dvy = vx - current.vx_mps, vy - current.vy_mps
+    v_now = math.hypot(current.vx_mps, current.vy_mps)
+    bx = by = 0.0
+    if v_now > 1e-9:
+        ux, uy = current.vx_mps / v_now, current.vy_mps / v_now
+        along = min(0.0, dvx * ux + dvy * uy)  # the braking part of the change (<= 0)
+        dvx, dvy = dvx - along * ux, dvy - along * uy
+        along = max(along, -cfg.max_decel_mps2 * dt_s)
+        bx, by = along * ux, along * uy
     dv = math.hypot(dvx, dvy)
     max_dv = cfg.max_accel_mps2 * dt_s
     if dv > max_dv:
         dvx, dvy = dvx * max_dv / dv, dvy * max_dv / dv
+    dvx, dvy = dvx + bx, dvy + by
     max_dw = cfg.max_yaw_accel_radps2 * dt_s
     dw = min(max(wz - current.wz_radps, -max_dw), max_dw)
     return Twist2D(current.vx_mps + dvx, current.vy_mps + dvy, current.wz_radps + dw)

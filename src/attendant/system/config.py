@@ -21,6 +21,7 @@ from attendant.errors import InputFileError
 from attendant.navigation.controller import ControllerConfig
 from attendant.navigation.localization import MclConfig
 from attendant.navigation.planner import PlannerConfig
+from attendant.navigation.pursuit import PursuitConfig
 from attendant.perception.detector import PeopleDetectorConfig
 from attendant.recognition.state_machine import StateMachineConfig
 from attendant.system.safety import SeparationConfig
@@ -45,6 +46,10 @@ class AttendantConfig:
             every frame.
         replan_period_s: the planner runs at most this often (s); the controller every frame.
         goal_change_m: a goal that moved farther than this replans at once (m).
+        arrive_radius_m, arrive_speed_mps, arrive_release_m: a goal other than the follow goal
+            (the waiting position) is reached within ``arrive_radius_m`` (m) at under
+            ``arrive_speed_mps`` (m/s); the robot then stands still until it is more than
+            ``arrive_release_m`` (m) from the goal or the goal moves by ``goal_change_m``.
         seat_margin_m: detections inside a registered seat's footprint grown by this margin
             are the seat's own legs, not people (m).
         target_radius_m: the target's disc for planning (m). The tracked position of a seated
@@ -69,12 +74,17 @@ class AttendantConfig:
         tracker: the tracker, in the map frame, with the process noise raised to 1.5 m/s^2 so
             that a target who stops or turns back shows in its velocity within about 0.3 s
             (the separation rule reads that velocity).
+        pursuit: while following, the follow goal is pursued directly (the person's velocity
+            plus a correction) when it is near and the way to it is clear; the planner otherwise.
         watchdog, separation, detector, lock, state_machine, follow, waiting, mcl, planner,
         controller: each stage's own configuration. The planner keeps 0.15 m between the
             robot's footprint and the map (tracking errors of up to 0.1 m were measured when the
             robot brakes while turning), and the waiting-position search inflates obstacles by
             the same clearance (0.3 m + 0.15 m), so that every candidate it picks is a goal the
-            planner accepts. The controller stops for scan points within 0.05 m of the footprint
+            planner accepts. In the loop a cold plan gets 120 expansions (about 0.1 s when it
+            fails; a failed replan keeps the last plan and retries 0.2 s later, while a longer
+            search would stall the 40 Hz loop) and the arrival-time field is reused while the
+            goal moves less than 0.3 m. The controller stops for scan points within 0.05 m of the footprint
             along the path ahead.
     """
 
@@ -82,6 +92,9 @@ class AttendantConfig:
     decide_period_s: float = 0.1
     replan_period_s: float = 0.2
     goal_change_m: float = 0.2
+    arrive_radius_m: float = 0.05
+    arrive_speed_mps: float = 0.1
+    arrive_release_m: float = 0.15
     seat_margin_m: float = 0.05
     target_radius_m: float = 0.0
     person_radius_m: float = 0.3
@@ -101,10 +114,13 @@ class AttendantConfig:
     lock: LockConfig = field(default_factory=LockConfig)
     state_machine: StateMachineConfig = field(default_factory=StateMachineConfig)
     follow: FollowConfig = field(default_factory=FollowConfig)
+    pursuit: PursuitConfig = field(default_factory=PursuitConfig)
     waiting: WaitingConfig = field(default_factory=lambda: WaitingConfig(robot_radius_m=0.45, person_radius_m=0.0))
     mcl: MclConfig = field(default_factory=MclConfig)
     planner: PlannerConfig = field(
-        default_factory=lambda: PlannerConfig(max_speed_mps=MAX_SPEED_MPS, map_margin_m=0.15)
+        default_factory=lambda: PlannerConfig(
+            max_speed_mps=MAX_SPEED_MPS, map_margin_m=0.15, max_expansions=120, field_reuse_m=0.3
+        )
     )
     controller: ControllerConfig = field(
         default_factory=lambda: ControllerConfig(max_speed_mps=MAX_SPEED_MPS, stop_margin_m=0.05)
@@ -119,6 +135,9 @@ class AttendantConfig:
             "decide_period_s",
             "replan_period_s",
             "goal_change_m",
+            "arrive_radius_m",
+            "arrive_speed_mps",
+            "arrive_release_m",
             "seat_margin_m",
             "target_radius_m",
             "person_radius_m",
@@ -130,6 +149,8 @@ class AttendantConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be >= 0, got {value}")
+        if self.arrive_release_m < self.arrive_radius_m:
+            raise ValueError("arrive_release_m must be at least arrive_radius_m (hysteresis)")
 
 
 def _build(cls: Any, doc: Any, path: Path, prefix: str) -> Any:

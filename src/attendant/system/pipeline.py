@@ -32,10 +32,11 @@ from attendant.behaviour.actions import ActionKind, ActionSelector, AttendMemory
 from attendant.behaviour.waiting_position import WaitingPosition
 from attendant.io.ros2.stack import StackOutput
 from attendant.navigation.collision import PredictedPerson
-from attendant.navigation.controller import TrajectoryController
+from attendant.navigation.controller import TrajectoryController, path_blocked
 from attendant.navigation.errors import NavigationError, PlanningError
 from attendant.navigation.localization import MonteCarloLocalizer, scan_endpoints_base
 from attendant.navigation.planner import KinodynamicPlanner
+from attendant.navigation.pursuit import pursuit_trajectory, segment_clear
 from attendant.navigation.trajectory import Trajectory
 from attendant.perception.detector import PeopleDetector
 from attendant.recognition.state_machine import StateMachine
@@ -186,6 +187,7 @@ class Attendant:
         self._plan_retry_s = -math.inf
         self._frame_points: FloatArray = np.zeros((0, 2))
         self._still_since_s: float | None = None
+        self._arrived_at: Pose2D | None = None
 
     @property
     def state(self) -> HumanState:
@@ -219,8 +221,19 @@ class Attendant:
             self._trajectory = None
             self._last_cmd = STOP
             return self._report(stamp_s, STOP, pose, d.tracks, d.target, d.lock, d.action, None, "target lost")
-        goal = self._lead(d.goal, d.target) if d.action is ActionKind.FOLLOW else d.goal
-        cmd, stopped_by = self._navigate(stamp_s, dt_s, pose, odometry, goal, d.target, d.tracks, scans)
+        people = self._planning_people(pose, d.tracks)
+        pursued = None
+        if d.action is ActionKind.FOLLOW:
+            pursued = self._pursue(stamp_s, d.stamp_s, dt_s, pose, odometry, d.goal, d.target, people, d.tracks, scans)
+        if pursued is not None:
+            cmd, stopped_by = pursued
+        elif d.action is not ActionKind.FOLLOW and self._arrived(pose, odometry.twist, d.goal):
+            self._trajectory = None
+            self._plan_goal = None
+            cmd, stopped_by = self._guard(STOP, "", pose, d.target, d.tracks, scans)
+        else:
+            goal = self._lead(d.goal, d.target) if d.action is ActionKind.FOLLOW else d.goal
+            cmd, stopped_by = self._navigate(stamp_s, dt_s, pose, odometry, goal, d.target, people, d.tracks, scans)
         return CycleReport(
             stamp_s,
             cmd,
@@ -332,23 +345,17 @@ class Attendant:
         odometry: Odometry,
         goal: Pose2D | None,
         target: Track,
+        people: list[PredictedPerson],
         tracks: tuple[Track, ...],
         scans: Sequence[LaserScan],
     ) -> tuple[Twist2D, str]:
+        """The planner's way to ``goal``: replan when due, follow the plan, pass the safety layer."""
         cfg = self.config
         if goal is None:
             self._trajectory = None
             self._plan_goal = None
             self.planner.reset()
             return self._guard(STOP, "", pose, target, tracks, scans)
-        pc = self.planner.cfg
-        people = []
-        for t in tracks:
-            radius = cfg.target_radius_m if t.track_id == self.lock.target_id else cfg.person_radius_m
-            # a person already closer than the planner's gap shrinks to "no closer than now",
-            # so that the robot can plan its way out instead of freezing
-            now = math.hypot(t.x_m - pose.x_m, t.y_m - pose.y_m) - pc.robot_radius_m - pc.person_margin_m - 0.02
-            people.append(_predicted(t, max(0.0, min(radius, now))))
         goal = self._reachable_goal(goal, people)
         velocity = self._reference_velocity(odometry.twist)
         moved = self._plan_goal is None or self._plan_goal.distance_to(goal) > cfg.goal_change_m
@@ -378,6 +385,85 @@ class Attendant:
         out = self.controller.command(
             self._trajectory, t_now, pose, velocity, max(dt_s, 1e-3), points, people, wrap_angle(heading)
         )
+        return self._guard(out.twist, out.reason if out.blocked else "", pose, target, tracks, scans)
+
+    def _arrived(self, pose: Pose2D, measured: Twist2D, goal: Pose2D | None) -> bool:
+        """Whether the robot has reached ``goal`` and should stand still (a stateful goal check).
+
+        Reached: within ``arrive_radius_m`` and slower than ``arrive_speed_mps``. It then stays
+        reached, without replanning (which would make it hunt around the goal by centimetres,
+        chasing pose noise), until it is pushed farther than ``arrive_release_m`` from the
+        goal or the goal moves by more than ``goal_change_m``.
+        """
+        cfg = self.config
+        if goal is None:
+            self._arrived_at = None
+            return False
+        distance = math.hypot(goal.x_m - pose.x_m, goal.y_m - pose.y_m)
+        if self._arrived_at is not None:
+            if self._arrived_at.distance_to(goal) <= cfg.goal_change_m and distance <= cfg.arrive_release_m:
+                return True
+            self._arrived_at = None
+        slow = math.hypot(measured.vx_mps, measured.vy_mps) < cfg.arrive_speed_mps
+        if distance <= cfg.arrive_radius_m and slow:
+            self._arrived_at = goal
+            return True
+        return False
+
+    def _planning_people(self, pose: Pose2D, tracks: tuple[Track, ...]) -> list[PredictedPerson]:
+        """Every track as a disc moving at constant velocity, for the planner and the stop check."""
+        cfg, pc = self.config, self.planner.cfg
+        people = []
+        for t in tracks:
+            radius = cfg.target_radius_m if t.track_id == self.lock.target_id else cfg.person_radius_m
+            # a person already closer than the planner's gap shrinks to "no closer than now",
+            # so that the robot can plan its way out instead of freezing
+            now = math.hypot(t.x_m - pose.x_m, t.y_m - pose.y_m) - pc.robot_radius_m - pc.person_margin_m - 0.02
+            people.append(_predicted(t, max(0.0, min(radius, now))))
+        return people
+
+    def _pursue(
+        self,
+        stamp_s: float,
+        decided_s: float,
+        dt_s: float,
+        pose: Pose2D,
+        odometry: Odometry,
+        goal: Pose2D | None,
+        target: Track,
+        people: list[PredictedPerson],
+        tracks: tuple[Track, ...],
+        scans: Sequence[LaserScan],
+    ) -> tuple[Twist2D, str] | None:
+        """The follow command by pursuit of the moving follow goal, or None when the planner is needed.
+
+        Used when the follow goal is within ``pursuit.range_m``, the straight way to it keeps
+        ``pursuit.clearance_m`` from the map, and the controller's stop check finds the next
+        second of the pursuit clear; otherwise (a wall or a person between, or far away) the
+        planner finds the way. The goal, decided at ``decided_s``, is carried forward at the
+        target's velocity to now. See :mod:`attendant.navigation.pursuit`.
+        """
+        pcfg = self.config.pursuit
+        if goal is None or pcfg.range_m <= 0.0:
+            return None
+        robot_xy = np.array([pose.x_m, pose.y_m])
+        velocity_xy = np.array([target.vx_mps, target.vy_mps])
+        goal_xy = np.array([goal.x_m, goal.y_m]) + velocity_xy * max(0.0, stamp_s - decided_s)
+        if not np.all(np.isfinite(velocity_xy)) or float(np.hypot(*(goal_xy - robot_xy))) > pcfg.range_m:
+            return None
+        if not segment_clear(self.nav_grid, robot_xy, goal_xy, pcfg.clearance_m):
+            return None
+        reference = pursuit_trajectory(robot_xy, goal_xy, velocity_xy, pcfg)
+        points = self._scan_points_map(people)
+        if path_blocked(reference, 0.0, points, people, self.controller.cfg) is not None:
+            return None
+        self._trajectory = reference
+        self._plan_stamp_s = stamp_s
+        self._plan_goal = None  # back to the planner: plan at once
+        self.planner.reset()
+        heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
+        velocity = self._reference_velocity(odometry.twist)
+        out = self.controller.command(reference, 0.0, pose, velocity, max(dt_s, 1e-3), points, people, heading)
         return self._guard(out.twist, out.reason if out.blocked else "", pose, target, tracks, scans)
 
     def _guard(
@@ -411,8 +497,11 @@ class Attendant:
         twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated)
         if scans:
             # whatever the plan, the tracking error or the retreat: never into a wall or a chair
-            # (registered seats count too: a seat board between the two scan heights is invisible)
-            near = np.vstack([self._frame_points, self._blocked_cells_near(pose)])
+            # (registered seats count too: a seat board between the two scan heights is invisible);
+            # the tracked people's own legs are left to the separation rule above, which knows
+            # that a walker moves on
+            people_xy = np.array([[t.x_m, t.y_m] for t in nearby]).reshape(-1, 2)
+            near = np.vstack([self._points_away_from(people_xy), self._blocked_cells_near(pose)])
             twist, walled = limit_speed_to_points(
                 twist, pose, near, self.planner.cfg.robot_radius_m + sep.obstacle_gap_m, sep.robot_brake_mps2
             )
@@ -511,10 +600,13 @@ class Attendant:
         checked as moving discs with their predicted motion (a walking target's trailing leg
         is not an obstacle standing on the path). Everything else the scanners see stays in.
         """
+        return self._points_away_from(np.array([[p.x_m, p.y_m] for p in people]).reshape(-1, 2))
+
+    def _points_away_from(self, people_xy_m: FloatArray) -> FloatArray:
+        """This frame's scan points ``(M, 2)`` farther than ``person_points_radius_m`` from every position ``(P, 2)``."""
         pts = self._frame_points
-        if people and pts.size:
-            pos = np.array([[p.x_m, p.y_m] for p in people])
-            d = np.hypot(pts[:, None, 0] - pos[None, :, 0], pts[:, None, 1] - pos[None, :, 1])
+        if people_xy_m.shape[0] and pts.size:
+            d = np.hypot(pts[:, None, 0] - people_xy_m[None, :, 0], pts[:, None, 1] - people_xy_m[None, :, 1])
             pts = pts[d.min(axis=1) > self.config.person_points_radius_m]
         return pts
 

@@ -30,7 +30,7 @@ class SeparationConfig:
     """Braking and separation parameters (m/s^2, m).
 
     Attributes:
-        robot_brake_mps2: deceleration the robot can be counted on for (below its limit).
+        robot_brake_mps2: deceleration the robot can be counted on for (80 % of the base's 2.0 m/s^2 braking limit).
         human_brake_mps2: deceleration a walking person stops with.
         min_separation_m: centre distance to a standing or walking person that must remain
             (robot radius 0.3 m plus the reach of a walker's legs, 0.35 m, plus 0.1 m).
@@ -49,7 +49,7 @@ class SeparationConfig:
             beside the scan points (m).
     """
 
-    robot_brake_mps2: float = 0.8
+    robot_brake_mps2: float = 1.6
     human_brake_mps2: float = 3.0
     min_separation_m: float = 0.75
     seated_separation_m: float = 0.42
