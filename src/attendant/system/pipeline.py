@@ -115,6 +115,20 @@ class _Decided:
     reason: str
 
 
+@dataclass(frozen=True)
+class _Frame:
+    """What the motion stages of one cycle work from: time, pose, odometry, the decided people, the scans."""
+
+    stamp_s: float
+    dt_s: float
+    pose: Pose2D
+    odometry: Odometry
+    target: Track
+    people: list[PredictedPerson]
+    tracks: tuple[Track, ...]
+    scans: Sequence[LaserScan]
+
+
 def seat_obstacle_mask(grid: OccupancyGrid, seats: Sequence[Seat]) -> np.ndarray:
     """Cells ``(H, W)`` covered by the seats' footprints."""
     mask = np.zeros(grid.data.shape, dtype=bool)
@@ -221,19 +235,17 @@ class Attendant:
             self._trajectory = None
             self._last_cmd = STOP
             return self._report(stamp_s, STOP, pose, d.tracks, d.target, d.lock, d.action, None, "target lost")
-        people = self._planning_people(pose, d.tracks)
-        pursued = None
-        if d.action is ActionKind.FOLLOW:
-            pursued = self._pursue(stamp_s, d.stamp_s, dt_s, pose, odometry, d.goal, d.target, people, d.tracks, scans)
+        frame = _Frame(stamp_s, dt_s, pose, odometry, d.target, self._planning_people(pose, d.tracks), d.tracks, scans)
+        pursued = self._pursue(frame, d.stamp_s, d.goal) if d.action is ActionKind.FOLLOW else None
         if pursued is not None:
             cmd, stopped_by = pursued
         elif d.action is not ActionKind.FOLLOW and self._arrived(pose, odometry.twist, d.goal):
             self._trajectory = None
             self._plan_goal = None
-            cmd, stopped_by = self._guard(STOP, "", pose, d.target, d.tracks, scans)
+            cmd, stopped_by = self._guard(STOP, "", frame)
         else:
             goal = self._lead(d.goal, d.target) if d.action is ActionKind.FOLLOW else d.goal
-            cmd, stopped_by = self._navigate(stamp_s, dt_s, pose, odometry, goal, d.target, people, d.tracks, scans)
+            cmd, stopped_by = self._navigate(frame, goal)
         return CycleReport(
             stamp_s,
             cmd,
@@ -337,27 +349,17 @@ class Attendant:
         seen = target if lock is LockState.LOCKED else None
         return self.state_machine.update(stamp_s, seen, self.seats)
 
-    def _navigate(
-        self,
-        stamp_s: float,
-        dt_s: float,
-        pose: Pose2D,
-        odometry: Odometry,
-        goal: Pose2D | None,
-        target: Track,
-        people: list[PredictedPerson],
-        tracks: tuple[Track, ...],
-        scans: Sequence[LaserScan],
-    ) -> tuple[Twist2D, str]:
+    def _navigate(self, frame: _Frame, goal: Pose2D | None) -> tuple[Twist2D, str]:
         """The planner's way to ``goal``: replan when due, follow the plan, pass the safety layer."""
         cfg = self.config
+        stamp_s, pose, people, target = frame.stamp_s, frame.pose, frame.people, frame.target
         if goal is None:
             self._trajectory = None
             self._plan_goal = None
             self.planner.reset()
-            return self._guard(STOP, "", pose, target, tracks, scans)
+            return self._guard(STOP, "", frame)
         goal = self._reachable_goal(goal, people)
-        velocity = self._reference_velocity(odometry.twist)
+        velocity = self._reference_velocity(frame.odometry.twist)
         moved = self._plan_goal is None or self._plan_goal.distance_to(goal) > cfg.goal_change_m
         due = stamp_s - max(self._plan_stamp_s, self._plan_retry_s) >= cfg.replan_period_s
         if moved or due:
@@ -371,21 +373,21 @@ class Attendant:
                 self._plan_error = f"planning failed: {exc}"
                 if self._trajectory is None:
                     self._plan_stamp_s = stamp_s
-                    return self._guard(STOP, self._plan_error, pose, target, tracks, scans)
+                    return self._guard(STOP, self._plan_error, frame)
                 self._plan_retry_s = stamp_s
             else:
                 self._plan_stamp_s = stamp_s
                 self._plan_goal = goal
                 self._plan_error = ""
         if self._trajectory is None:
-            return self._guard(STOP, self._plan_error, pose, target, tracks, scans)
+            return self._guard(STOP, self._plan_error, frame)
         points = self._scan_points_map(people)
         heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
         t_now = stamp_s - self._plan_stamp_s
         out = self.controller.command(
-            self._trajectory, t_now, pose, velocity, max(dt_s, 1e-3), points, people, wrap_angle(heading)
+            self._trajectory, t_now, pose, velocity, max(frame.dt_s, 1e-3), points, people, wrap_angle(heading)
         )
-        return self._guard(out.twist, out.reason if out.blocked else "", pose, target, tracks, scans)
+        return self._guard(out.twist, out.reason if out.blocked else "", frame)
 
     def _arrived(self, pose: Pose2D, measured: Twist2D, goal: Pose2D | None) -> bool:
         """Whether the robot has reached ``goal`` and should stand still (a stateful goal check).
@@ -422,19 +424,7 @@ class Attendant:
             people.append(_predicted(t, max(0.0, min(radius, now))))
         return people
 
-    def _pursue(
-        self,
-        stamp_s: float,
-        decided_s: float,
-        dt_s: float,
-        pose: Pose2D,
-        odometry: Odometry,
-        goal: Pose2D | None,
-        target: Track,
-        people: list[PredictedPerson],
-        tracks: tuple[Track, ...],
-        scans: Sequence[LaserScan],
-    ) -> tuple[Twist2D, str] | None:
+    def _pursue(self, frame: _Frame, decided_s: float, goal: Pose2D | None) -> tuple[Twist2D, str] | None:
         """The follow command by pursuit of the moving follow goal, or None when the planner is needed.
 
         Used when the follow goal is within ``pursuit.range_m``, the straight way to it keeps
@@ -444,6 +434,7 @@ class Attendant:
         target's velocity to now. See :mod:`attendant.navigation.pursuit`.
         """
         pcfg = self.config.pursuit
+        stamp_s, pose, people, target = frame.stamp_s, frame.pose, frame.people, frame.target
         if goal is None or pcfg.range_m <= 0.0:
             return None
         robot_xy = np.array([pose.x_m, pose.y_m])
@@ -462,19 +453,11 @@ class Attendant:
         self._plan_goal = None  # back to the planner: plan at once
         self.planner.reset()
         heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
-        velocity = self._reference_velocity(odometry.twist)
-        out = self.controller.command(reference, 0.0, pose, velocity, max(dt_s, 1e-3), points, people, heading)
-        return self._guard(out.twist, out.reason if out.blocked else "", pose, target, tracks, scans)
+        velocity = self._reference_velocity(frame.odometry.twist)
+        out = self.controller.command(reference, 0.0, pose, velocity, max(frame.dt_s, 1e-3), points, people, heading)
+        return self._guard(out.twist, out.reason if out.blocked else "", frame)
 
-    def _guard(
-        self,
-        cmd: Twist2D,
-        reason: str,
-        pose: Pose2D,
-        target: Track,
-        tracks: tuple[Track, ...],
-        scans: Sequence[LaserScan] = (),
-    ) -> tuple[Twist2D, str]:
+    def _guard(self, cmd: Twist2D, reason: str, frame: _Frame) -> tuple[Twist2D, str]:
         """The safety layer every command passes through (see :mod:`attendant.system.safety`).
 
         In order: back off from people who come too close, limit the speed towards each
@@ -482,7 +465,8 @@ class Attendant:
         it can stop short of walls and furniture.
         """
         sep = self.config.separation
-        nearby = [t for t in tracks if t.track_id != target.track_id] + [target]
+        pose, target = frame.pose, frame.target
+        nearby = [t for t in frame.tracks if t.track_id != target.track_id] + [target]
         if target.speed_mps >= sep.still_speed_mps or self._state is not HumanState.SITTING:
             self._still_since_s = None
         elif self._still_since_s is None:
@@ -495,7 +479,7 @@ class Attendant:
             cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
             reason = "backing off from a person"
         twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated)
-        if scans:
+        if frame.scans:
             # whatever the plan, the tracking error or the retreat: never into a wall or a chair
             # (registered seats count too: a seat board between the two scan heights is invisible);
             # the tracked people's own legs are left to the separation rule above, which knows
