@@ -125,10 +125,14 @@ def _run_bench(args: argparse.Namespace) -> int:
 
     from attendant.experiments.trial import run_trial
     from attendant.recognition import load_default_model
+    from attendant.system.profile import profile_episode
     from attendant.world.scenario import load_scenario
 
     scenario = load_scenario(_scenarios([args.scenario])[0])
-    result = run_trial(scenario, args.seed, True, load_default_model())
+    hcrf = load_default_model()
+    result = run_trial(scenario, args.seed, True, hcrf)
+    print("timing each stage over a second episode ...", file=sys.stderr)
+    profile = profile_episode(scenario, args.seed, hcrf).as_dict()
     ms = result.cycle_ms
     out = {
         "scenario": scenario.name,
@@ -140,8 +144,13 @@ def _run_bench(args: argparse.Namespace) -> int:
         "sim_s": result.sim_s,
         "wall_s": result.wall_s,
         "outcome": result.outcome,
+        "stages_ms_per_sim_s": profile["ms_per_sim_s"],
+        "stages_ms_per_call": profile["ms_per_call"],
+        "profiled_realtime_factor": profile["realtime_factor"],
         "note": "pipeline_ms: one attendant cycle (40 Hz frame: 4 scans + odometry), simulator excluded; "
-        "realtime_factor: simulated over wall time of the whole closed-loop episode, simulator included",
+        "realtime_factor: simulated over wall time of the whole closed-loop episode, simulator included; "
+        "stages: wall ms per simulated second in each stage over a second, timed episode (the whole "
+        "scenario; a real-time factor of 10 is a budget of 100 ms per simulated second)",
     }
     print(json.dumps(out) if args.json else json.dumps(out, indent=2))
     return 0

@@ -482,9 +482,10 @@ class Attendant:
         if frame.scans:
             # whatever the plan, the tracking error or the retreat: never into a wall or a chair
             # (registered seats count too: a seat board between the two scan heights is invisible);
-            # the tracked people's own legs are left to the separation rule above, which knows
-            # that a walker moves on
-            people_xy = np.array([[t.x_m, t.y_m] for t in nearby]).reshape(-1, 2)
+            # the legs of people walking are left to the separation rule above, which knows that
+            # a walker moves on; a standing or seated person's legs, knees and body stay obstacles
+            walking = [t for t in nearby if t.speed_mps >= sep.still_speed_mps]
+            people_xy = np.array([[t.x_m, t.y_m] for t in walking]).reshape(-1, 2)
             near = np.vstack([self._points_away_from(people_xy), self._blocked_cells_near(pose)])
             twist, walled = limit_speed_to_points(
                 twist, pose, near, self.planner.cfg.robot_radius_m + sep.obstacle_gap_m, sep.robot_brake_mps2
