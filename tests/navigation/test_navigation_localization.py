@@ -107,3 +107,24 @@ def test_kld_bound_and_low_variance_resampling() -> None:
     w = np.array([0.1, 0.2, 0.3, 0.4])
     idx = low_variance_indices(w, 1000, np.random.default_rng(0))
     assert np.allclose(np.bincount(idx, minlength=4) / 1000, w, atol=0.002)
+
+
+def test_scan_end_points_in_the_base_frame_skip_invalid_beams_and_subsample_evenly() -> None:
+    from attendant.navigation.localization import even_subset, scan_endpoints_base
+    from attendant.types import LaserScan
+
+    ranges = np.linspace(1.0, 3.0, 181)
+    ranges[::7] = np.nan
+    ranges[3] = np.inf
+    ranges[5] = 0.0
+    mount = Pose2D(0.2, -0.1, math.pi / 2)
+    scan = LaserScan(0.0, "front", -math.pi / 2, math.pi / 180, 0.1, 10.0, ranges, mount)
+    every = scan_endpoints_base([scan], 1000, {})
+    np.testing.assert_allclose(every, mount.transform_points(scan.points_xy()))
+    few = scan_endpoints_base([scan], 20, {})
+    assert few.shape == (20, 2)
+    np.testing.assert_allclose(few[[0, -1]], every[[0, -1]])  # both ends kept
+    assert list(even_subset(10, 4)) == [0, 3, 6, 9] and list(even_subset(5, 1)) == [0]
+    # a scan with no mount and none configured is a typed error
+    with pytest.raises(UnknownMountError):
+        scan_endpoints_base([LaserScan(0.0, "rear", 0.0, 0.01, 0.1, 10.0, ranges)], 10, {})

@@ -22,6 +22,7 @@ expression (``(N, B)`` end points and look-ups).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -252,11 +253,27 @@ class LikelihoodField:
         return np.clip(iy, 0, self.max_iy), np.clip(ix, 0, self.max_ix)
 
 
+@functools.lru_cache(maxsize=32)
+def _beam_directions(num_beams: int, angle_min_rad: float, angle_increment_rad: float) -> tuple[FloatArray, FloatArray]:
+    """Cosines and sines ``(N,)`` of a scanner's beam angles (a scanner's layout never changes)."""
+    a = angle_min_rad + angle_increment_rad * np.arange(num_beams, dtype=np.float64)
+    return np.cos(a), np.sin(a)
+
+
+def even_subset(count: int, keep: int) -> NDArray[np.int64]:
+    """``keep`` indices spread evenly over ``range(count)`` (first and last included), ``(keep,)``."""
+    if keep <= 1:
+        return np.zeros(min(keep, count), dtype=np.int64)
+    i = np.arange(keep, dtype=np.int64)
+    return (2 * i * (count - 1) + (keep - 1)) // (2 * (keep - 1))
+
+
 def scan_endpoints_base(
     scans: Sequence[LaserScan], max_beams_per_scan: int, mounts: Mapping[str, Pose2D]
 ) -> FloatArray:
     """End points ``(B, 2)`` of the valid beams of ``scans`` in the base frame, subsampled per scan.
 
+    Of each scan's valid beams at most ``max_beams_per_scan``, spread evenly, are kept.
     Raises :class:`UnknownMountError` for a scan whose mount is neither on the scan
     nor in ``mounts``.
     """
@@ -269,14 +286,18 @@ def scan_endpoints_base(
         if valid.size == 0:
             continue
         if valid.size > max_beams_per_scan:
-            pick = np.linspace(0, valid.size - 1, max_beams_per_scan).round().astype(np.int64)
-            valid = valid[pick]
-        a = scan.angle_min_rad + scan.angle_increment_rad * valid
+            valid = valid[even_subset(valid.size, max_beams_per_scan)]
+        cos_a, sin_a = _beam_directions(scan.num_beams, scan.angle_min_rad, scan.angle_increment_rad)
         r = scan.ranges_m[valid]
-        chunks.append(mount.transform_points(np.stack([r * np.cos(a), r * np.sin(a)], axis=1)))
+        x, y = r * cos_a[valid], r * sin_a[valid]
+        c, s = math.cos(mount.yaw_rad), math.sin(mount.yaw_rad)
+        out = np.empty((valid.size, 2))
+        out[:, 0] = mount.x_m + c * x - s * y
+        out[:, 1] = mount.y_m + s * x + c * y
+        chunks.append(out)
     if not chunks:
         return np.zeros((0, 2))
-    return np.vstack(chunks)
+    return np.vstack(chunks) if len(chunks) > 1 else chunks[0]
 
 
 class MonteCarloLocalizer:
