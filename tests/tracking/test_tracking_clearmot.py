@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from attendant.experiments.clearmot import ClearMot
+from attendant.experiments.clearmot import ClearMot, in_bearing_window
 
 
 def test_perfect_tracking_gives_mota_one_and_the_mean_distance() -> None:
@@ -79,3 +79,11 @@ def test_swapping_two_tracks_counts_two_switches() -> None:
 def test_invalid_threshold_is_rejected() -> None:
     with pytest.raises(ValueError):
         ClearMot(0.0)
+
+
+def test_bearing_window_is_closed_and_in_the_scanner_frame() -> None:
+    lo, hi = math.radians(-80.0), math.radians(12.0)
+    assert in_bearing_window((1.0, 0.0), lo, hi)
+    assert in_bearing_window((math.cos(hi), math.sin(hi)), lo, hi + 1e-12)
+    assert not in_bearing_window((1.0, 0.5), lo, hi)  # 26.6 deg
+    assert not in_bearing_window((-1.0, -0.1), lo, hi)  # behind the scanner

@@ -145,3 +145,19 @@ def test_real_recording_in_the_odometry_frame(capsys: pytest.CaptureFixture[str]
     pts = rec.scans[index].points_xy()
     for x, y in people.values():
         assert np.hypot(pts[:, 0] - x, pts[:, 1] - y).min() < 0.3
+
+
+def test_eval_tracking_in_a_bearing_window_with_false_positives_in_every_scan(
+    synthetic_bag, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag, stamps = synthetic_bag
+    args = ["eval", "tracking", str(bag), "--scan-topic", "/scan", "--gt-topic", "/ground_truth_people_tracks"]
+    assert main([*args, "--bearing-window", "-90", "-10", "--fp-every-scan", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    # The walker starts at -26.6 deg and crosses -10 deg; only its annotations below -10 deg are scored.
+    inside = [k for k in range(0, len(stamps), 3) if math.degrees(math.atan2(-1.0 + 0.03 * k, 2.0 + 0.05 * k)) <= -10.0]
+    assert out["ground_truth"] == len(inside) and out["frames"] == len(stamps)
+    assert out["bearing_window_deg"] == [-90.0, -10.0] and out["fp_every_scan"] is True
+    assert out["valid"] + out["misses"] + out["id_switches"] == len(inside)
+    assert main([*args, "--bearing-window", "10", "-10"]) == 2
+    assert "--bearing-window" in capsys.readouterr().err

@@ -13,8 +13,9 @@ from attendant.errors import AttendantError
 
 CSV_HEADER = "stamp_ns,track_id,x_m,y_m,vx_mps,vy_mps,yaw_rad"
 LEG_THRESHOLD = 0.1
-REPORT_COAST_S = 0.6
-MIN_CONFIDENCE = 0.0
+REPORT_COAST_S = math.inf
+MIN_CONFIDENCE = 0.5
+CONFIRM_HITS = 2
 
 
 def _add_recording_arguments(parser: argparse.ArgumentParser) -> None:
@@ -46,13 +47,19 @@ def _add_recording_arguments(parser: argparse.ArgumentParser) -> None:
         "--report-coast-s",
         type=float,
         default=REPORT_COAST_S,
-        help=f"report tracks not measured for up to this long (s, default {REPORT_COAST_S})",
+        help="report tracks not measured for up to this long (s, default: no limit)",
     )
     parser.add_argument(
         "--min-confidence",
         type=float,
         default=MIN_CONFIDENCE,
-        help=f"report tracks of at least this running confidence (default {MIN_CONFIDENCE})",
+        help=f"report tracks whose probability of being a person is at least this (default {MIN_CONFIDENCE})",
+    )
+    parser.add_argument(
+        "--confirm-hits",
+        type=int,
+        default=CONFIRM_HITS,
+        help=f"measurements that confirm a new track (default {CONFIRM_HITS})",
     )
 
 
@@ -87,6 +94,15 @@ def _static(args: argparse.Namespace) -> Any:
     return None if args.no_static_map else OnlineStaticMapConfig()
 
 
+def _tracker_config(args: argparse.Namespace) -> Any:
+    from attendant.tracking.tracker import TrackerConfig
+
+    try:
+        return TrackerConfig(confirm_hits=args.confirm_hits)
+    except ValueError as exc:
+        raise AttendantError(f"--confirm-hits: {exc}") from None
+
+
 def _report(args: argparse.Namespace) -> Any:
     from attendant.tracking.pipeline import ReportConfig
 
@@ -100,14 +116,13 @@ def _run_track(args: argparse.Namespace) -> int:
     import time
 
     from attendant.tracking.pipeline import track_recording
-    from attendant.tracking.tracker import TrackerConfig
 
     recording = _load(args, None)
     lines = [CSV_HEADER]
     for result in track_recording(
         recording,
         _detector(args.model, args.leg_threshold),
-        TrackerConfig(),
+        _tracker_config(args),
         time.perf_counter,
         _static(args),
         _report(args),
@@ -140,27 +155,42 @@ def _finite(value: float) -> float | None:
 def _run_eval(args: argparse.Namespace) -> int:
     import time
 
-    from attendant.experiments.clearmot import ClearMot
+    from attendant.experiments.clearmot import ClearMot, in_bearing_window
     from attendant.tracking.pipeline import track_recording
-    from attendant.tracking.tracker import TrackerConfig
 
     recording = _load(args, args.gt_topic)
     if not recording.ground_truth:
         raise AttendantError(f"{args.bag}: no ground truth on {args.gt_topic}")
-    metric = ClearMot(args.threshold_m, ignore_false_positives=args.ignore_fp)
+    try:
+        metric = ClearMot(args.threshold_m, ignore_false_positives=args.ignore_fp)
+    except ValueError as exc:
+        raise AttendantError(f"--threshold-m: {exc}") from None
+    window = None
+    if args.bearing_window is not None:
+        lo, hi = (math.radians(v) for v in args.bearing_window)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise AttendantError(f"--bearing-window: need MIN < MAX, got {args.bearing_window}")
+        window = (lo, hi)
     seconds = []
     for result in track_recording(
         recording,
         _detector(args.model, args.leg_threshold),
-        TrackerConfig(),
+        _tracker_config(args),
         time.perf_counter,
         _static(args),
         _report(args),
     ):
         seconds.append(result.seconds)
         gt = recording.ground_truth.get(result.index)
-        if gt is not None:
-            metric.add_frame(gt, {t.track_id: (t.x_m, t.y_m) for t in result.tracks})
+        if gt is None and not args.fp_every_scan:
+            continue
+        hyp = {t.track_id: (t.x_m, t.y_m) for t in result.tracks}
+        truth = dict(gt) if gt is not None else {}
+        if window is not None:
+            truth = {k: v for k, v in truth.items() if in_bearing_window(v, *window)}
+            hyp = {k: v for k, v in hyp.items() if in_bearing_window(v, *window)}
+        if truth or args.fp_every_scan:
+            metric.add_frame(truth, hyp)
     r = metric.result()
     mean_s = sum(seconds) / len(seconds)
     out = {
@@ -177,6 +207,8 @@ def _run_eval(args: argparse.Namespace) -> int:
         "hz_avg": 1.0 / mean_s if mean_s > 0 else None,
         "hz_worst": 1.0 / max(seconds) if max(seconds) > 0 else None,
         "frame": recording.fixed_frame or "scanner",
+        "bearing_window_deg": list(args.bearing_window) if args.bearing_window is not None else None,
+        "fp_every_scan": args.fp_every_scan,
     }
     emit(out, args.json)
     return 0
@@ -187,6 +219,20 @@ def _add_eval(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gt-topic", required=True, help="leg_tracker/msg/Person ground truth topic")
     parser.add_argument("--threshold-m", type=float, default=0.75, help="CLEAR-MOT match threshold (m)")
     parser.add_argument("--ignore-fp", action="store_true", help="do not count false positives (sparse annotation)")
+    parser.add_argument(
+        "--bearing-window",
+        type=float,
+        nargs=2,
+        metavar=("MIN_DEG", "MAX_DEG"),
+        default=None,
+        help="score only annotations and tracks at bearings (scan frame, deg) in [MIN, MAX], as the "
+        "leg_tracker benchmark does (general_tracking_moving: -80 12)",
+    )
+    parser.add_argument(
+        "--fp-every-scan",
+        action="store_true",
+        help="count tracks as false positives in every scan, annotated or not (as the leg_tracker benchmark does)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

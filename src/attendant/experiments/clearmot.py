@@ -11,6 +11,12 @@ Per annotated frame, with a match threshold ``threshold_m`` (0.75 m):
 
 ``MOTA = 1 - (id_switches + misses + false_positives) / ground_truth`` (a fraction) and
 ``MOTP`` is the mean distance of the matches (m). ``valid`` counts the matches.
+
+The leg_tracker benchmark (``clear_mot.py`` of Leigh et al.'s ``leg_tracker_benchmarks``)
+scores only annotations and tracks within a bearing window of the scanner frame
+(``constrain_to_specific_angle``; -80 to 12 deg for general_tracking_moving), and counts
+tracks as false positives in every scan, annotated or not: :func:`in_bearing_window`
+and scoring unannotated scans as frames with no ground truth reproduce that.
 """
 
 from __future__ import annotations
@@ -23,6 +29,11 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 Position = tuple[float, float]
+
+
+def in_bearing_window(xy_m: Position, min_rad: float, max_rad: float) -> bool:
+    """Whether the bearing ``atan2(y, x)`` of a point (scanner frame) lies in ``[min_rad, max_rad]``."""
+    return min_rad <= math.atan2(xy_m[1], xy_m[0]) <= max_rad
 
 
 @dataclass(frozen=True)

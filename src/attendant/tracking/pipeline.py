@@ -11,14 +11,20 @@ import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from attendant.tracking.frames import track_in_frame
 from attendant.tracking.recording import TrackingRecording
 from attendant.tracking.static_map import OnlineStaticMap, OnlineStaticMapConfig
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
-from attendant.types import Detection, LaserScan, Track
+from attendant.tracking.visibility import in_view
+from attendant.types import Detection, FloatArray, LaserScan, Pose2D, Track
 
 ScanDetector = Callable[[LaserScan], Sequence[Detection]]
 """``detect(scan) -> detections`` in the scan's frame."""
+
+OCCLUSION_MARGIN_M = 0.3
+"""A beam ending this much short of a track's centre still reaches the person's legs (m)."""
 
 
 @dataclass(frozen=True)
@@ -26,8 +32,8 @@ class ReportConfig:
     """Which confirmed tracks a recording's output holds.
 
     ``max_coast_s``: tracks not measured for longer are left out (they keep coasting
-    inside the tracker); ``min_confidence``: tracks of lower running confidence (fed by
-    weak detections: clutter) are left out.
+    inside the tracker); ``min_confidence``: tracks less likely to be a person (existence
+    probability, see :mod:`attendant.tracking.existence`) are left out.
     """
 
     max_coast_s: float = math.inf
@@ -64,8 +70,10 @@ def track_recording(
     With odometry the tracker works in the odometry frame (the scanner's pose at each
     scan is given to it) and the tracks are mapped back into the scan's frame; without,
     it works in the scanner's frame. With odometry and ``static_map``, an online static
-    map learnt from the scans keeps tracks from starting on walls and furniture. Which
-    tracks are reported is set by ``report`` (default: all confirmed tracks).
+    map learnt from the scans keeps tracks from starting on walls and furniture. Each
+    scan tells the tracker which tracks it could see (a person occluded or out of view
+    is not counted as missed). Which tracks are reported is set by ``report`` (default:
+    all confirmed tracks).
     """
     report = report if report is not None else ReportConfig()
     poses = recording.sensor_poses
@@ -77,8 +85,15 @@ def track_recording(
         pose = poses[i] if poses is not None else None
         if static is not None and pose is not None:
             static.observe(scan.points_xy(), pose, scan.stamp_s)
-        tracker.update(detections, scan.stamp_s, pose)
+        tracker.update(detections, scan.stamp_s, pose, _visibility(scan, pose))
         seconds = clock() - start
         tracks = tracker.reported(report.max_coast_s, report.min_confidence)
         local = tuple(track_in_frame(t, pose, scan.frame_id) for t in tracks) if pose is not None else tuple(tracks)
         yield ScanTracks(i, recording.stamps_ns[i], local, seconds)
+
+
+def _visibility(scan: LaserScan, pose: Pose2D | None) -> Callable[[FloatArray], np.ndarray]:
+    def visible(xy_m: FloatArray) -> np.ndarray:
+        return in_view(scan, pose, xy_m, OCCLUSION_MARGIN_M)
+
+    return visible

@@ -26,7 +26,7 @@ class TrackTable:
         misses: ``(T,)`` consecutive scans without a measurement.
         born_s, last_hit_s: ``(T,)`` stamps (s) of creation and of the last measurement.
         confirmed: ``(T,)`` confirmed (reported) tracks; the others are tentative.
-        confidence: ``(T,)`` running confidence in ``[0, 1]``.
+        log_odds: ``(T,)`` existence log-odds (see :mod:`attendant.tracking.existence`).
     """
 
     x: FloatArray
@@ -37,7 +37,7 @@ class TrackTable:
     born_s: FloatArray
     last_hit_s: FloatArray
     confirmed: BoolArray
-    confidence: FloatArray
+    log_odds: FloatArray
 
     @staticmethod
     def empty() -> TrackTable:
@@ -51,7 +51,7 @@ class TrackTable:
             born_s=np.zeros(0),
             last_hit_s=np.zeros(0),
             confirmed=np.zeros(0, dtype=bool),
-            confidence=np.zeros(0),
+            log_odds=np.zeros(0),
         )
 
     @property
@@ -70,7 +70,7 @@ class TrackTable:
             self.born_s[keep],
             self.last_hit_s[keep],
             self.confirmed[keep],
-            self.confidence[keep],
+            self.log_odds[keep],
         )
 
     def concat(self, other: TrackTable) -> TrackTable:
@@ -84,7 +84,7 @@ class TrackTable:
             np.concatenate([self.born_s, other.born_s]),
             np.concatenate([self.last_hit_s, other.last_hit_s]),
             np.concatenate([self.confirmed, other.confirmed]),
-            np.concatenate([self.confidence, other.confidence]),
+            np.concatenate([self.log_odds, other.log_odds]),
         )
 
     def with_state(self, x: FloatArray, p: FloatArray) -> TrackTable:
@@ -98,14 +98,14 @@ class TrackTable:
             self.born_s,
             self.last_hit_s,
             self.confirmed,
-            self.confidence,
+            self.log_odds,
         )
 
     def with_bookkeeping(
-        self, hits: IntArray, misses: IntArray, last_hit_s: FloatArray, confirmed: BoolArray, confidence: FloatArray
+        self, hits: IntArray, misses: IntArray, last_hit_s: FloatArray, confirmed: BoolArray, log_odds: FloatArray
     ) -> TrackTable:
         """The same states with new bookkeeping arrays, each ``(T,)``."""
-        return TrackTable(self.x, self.p, self.track_id, hits, misses, self.born_s, last_hit_s, confirmed, confidence)
+        return TrackTable(self.x, self.p, self.track_id, hits, misses, self.born_s, last_hit_s, confirmed, log_odds)
 
     def transformed(self, transform: Pose2D) -> TrackTable:
         """The tracks mapped by a rigid ``transform`` of the fixed frame (positions, velocities, yaw)."""

@@ -21,6 +21,10 @@ Each :meth:`PeopleTracker.update` does, for one scan:
    :mod:`attendant.tracking.static_map`) says static structure is; a tentative track is
    confirmed after ``confirm_hits`` hits and deleted after ``tentative_max_misses``
    consecutive misses.
+6. Every track's existence log-odds is updated with the scan's evidence (detector
+   scores and fit of the measurement, or a miss where the sensor could see the person;
+   see :mod:`attendant.tracking.existence`); its probability is the track's
+   ``confidence``, and :meth:`PeopleTracker.reported` can keep only likely people.
 
 Tracks are in the fixed frame when the caller gives the sensor pose, else in the
 frame of the detections. Nothing in the loop raises on bad input.
@@ -29,13 +33,21 @@ frame of the detections. Nothing in the loop raises on bad input.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from attendant.tracking import ukf
 from attendant.tracking.association import assign, assign_legs, gated_costs
+from attendant.tracking.existence import (
+    ExistenceConfig,
+    kinematic_log_odds,
+    probability,
+    score_log_odds,
+    update_log_odds,
+)
 from attendant.tracking.measurements import (
     LegSet,
     MeasurementConfig,
@@ -50,6 +62,9 @@ from attendant.tracking.motion import STATE_ANGLES, STATE_DIM, MotionConfig, pro
 from attendant.tracking.static_map import BirthFilter
 from attendant.tracking.table import TrackTable
 from attendant.types import Detection, FloatArray, Pose2D, Track, wrap_angle
+
+Visibility = Callable[[FloatArray], NDArray[np.bool_]]
+"""``visible(xy_m)``: which tracker-frame points ``(T, 2)`` the sensor could see, ``(T,)``."""
 
 _POSITION_ONLY = np.array([False, False])
 _POSITION_YAW = np.array([False, False, True])
@@ -105,7 +120,8 @@ class TrackerConfig:
         max_tracks: cap on the number of tracks (bounded time with clutter).
         max_robot_speed_mps, max_robot_turn_radps, jump_tolerance_m, jump_tolerance_rad:
             a pose change beyond ``speed * dt + tolerance`` is an odometry jump.
-        confidence_gain: weight of a scan's evidence in the running confidence.
+        existence: the test of whether a track is a person; its probability is the
+            tracks' ``confidence``.
         fixed_frame_id: frame name of the tracks when a sensor pose is given.
     """
 
@@ -134,7 +150,7 @@ class TrackerConfig:
     max_robot_turn_radps: float = 4.0
     jump_tolerance_m: float = 0.3
     jump_tolerance_rad: float = 0.5
-    confidence_gain: float = 0.3
+    existence: ExistenceConfig = field(default_factory=ExistenceConfig)
     fixed_frame_id: str = "odom"
 
     def __post_init__(self) -> None:
@@ -162,8 +178,6 @@ class TrackerConfig:
             raise ValueError("need confirm_hits >= 1, tentative_max_misses >= 0, max_tracks >= 1")
         if not (0.0 <= self.min_birth_score <= 1.0):
             raise ValueError(f"min_birth_score must lie in [0, 1], got {self.min_birth_score}")
-        if not (0.0 < self.confidence_gain <= 1.0):
-            raise ValueError(f"confidence_gain must lie in (0, 1], got {self.confidence_gain}")
         if self.init_yaw_std_rad * math.sqrt(STATE_DIM + self.sigma.kappa) >= math.pi:
             raise ValueError("init_yaw_std_rad too large: yaw sigma points would wrap around")
 
@@ -211,7 +225,7 @@ class PeopleTracker:
         return self._frame_id
 
     def reported(self, max_coast_s: float, min_confidence: float) -> list[Track]:
-        """Confirmed tracks measured within the last ``max_coast_s`` (s), of confidence >= ``min_confidence``.
+        """Confirmed tracks measured within the last ``max_coast_s`` (s), of existence >= ``min_confidence``.
 
         For outputs scored per scan (CLEAR-MOT): a track coasting longer, or fed mostly by
         weak detections (clutter), is kept for re-association and for the target lock but
@@ -219,13 +233,20 @@ class PeopleTracker:
         """
         t = self._table
         stamp = self._stamp_s if self._stamp_s is not None else 0.0
-        return self._tracks(t.confirmed & (stamp - t.last_hit_s <= max_coast_s) & (t.confidence >= min_confidence))
+        exists = probability(t.log_odds) >= min_confidence
+        return self._tracks(t.confirmed & (stamp - t.last_hit_s <= max_coast_s) & exists)
 
     def all_tracks(self) -> list[Track]:
         """Every track, tentative ones included (for inspection)."""
         return self._tracks(np.ones(self._table.size, dtype=bool))
 
-    def update(self, detections: Sequence[Detection], stamp_s: float, robot_pose: Pose2D | None = None) -> list[Track]:
+    def update(
+        self,
+        detections: Sequence[Detection],
+        stamp_s: float,
+        robot_pose: Pose2D | None = None,
+        visibility: Visibility | None = None,
+    ) -> list[Track]:
         """Process one scan's detections; return the confirmed tracks at ``stamp_s``.
 
         Args:
@@ -233,6 +254,9 @@ class PeopleTracker:
             stamp_s: the scan's stamp (s).
             robot_pose: pose of the detections' frame in the fixed frame (``None``: track in
                 the detections' frame).
+            visibility: which tracker-frame points ``(T, 2)`` the sensor could see in this
+                scan ``(T,)``: a track out of sight is no less likely to exist for being
+                missed (``None``: every track is in sight).
 
         Returns:
             Confirmed tracks, coasting ones flagged; unchanged if the scan is out of order.
@@ -270,15 +294,21 @@ class PeopleTracker:
             if persons.size:
                 persons = persons.subset(~self.birth_filter.suppresses(persons.xy_m, stamp_s))
         table = self._predict(table, stamp_s, dt)
-        table, used_p, used_l = self._associate_and_update(table, persons, legs, stamp_s)
+        visible = np.ones(table.size, dtype=bool)
+        if visibility is not None and table.size:
+            visible = np.asarray(visibility(table.x[:, 0:2]), dtype=bool)
+        table, used_p, used_l = self._associate_and_update(table, persons, legs, stamp_s, visible)
         if not (used_l.all() and (used_p.all() or not cfg.person_positions)):
             free_legs = legs.subset(~used_l)
-            new = leg_group_measurements(
-                free_legs, pair_legs(free_legs.xy_m, cfg.measurement.leg_pair_max_distance_m), cfg.measurement
-            )
+            groups = pair_legs(free_legs.xy_m, cfg.measurement.leg_pair_max_distance_m)
+            new = leg_group_measurements(free_legs, groups, cfg.measurement)
+            leg_odds = score_log_odds(free_legs.score, cfg.existence)
+            evidence = np.array([leg_odds[list(g)].sum() for g in groups], dtype=np.float64)
             if cfg.person_positions:
-                new = concat_measurements(persons.subset(~used_p), new)
-            table = self._births(table, new, stamp_s)
+                free_persons = persons.subset(~used_p)
+                new = concat_measurements(free_persons, new)
+                evidence = np.concatenate([score_log_odds(free_persons.score, cfg.existence), evidence])
+            table = self._births(table, new, evidence, stamp_s)
         table = self._confirm_and_prune(table)
         self._table = table
         self._output = self._tracks(table.confirmed)
@@ -314,10 +344,11 @@ class PeopleTracker:
         return table.take(ok)
 
     def _associate_and_update(
-        self, table: TrackTable, persons: MeasurementSet, legs: LegSet, stamp_s: float
+        self, table: TrackTable, persons: MeasurementSet, legs: LegSet, stamp_s: float, visible: np.ndarray
     ) -> tuple[TrackTable, np.ndarray, np.ndarray]:
         """Associate legs, persons and torso yaw with the tracks and update them.
 
+        ``visible`` ``(T,)``: the tracks the sensor could see (a miss lowers only their existence).
         Returns the updated table and the masks of the persons ``(P,)`` and legs ``(L,)``
         left unassociated.
         """
@@ -329,11 +360,11 @@ class PeopleTracker:
         has_pos = np.zeros(n, dtype=bool)
         z_xy = np.zeros((n, 2))
         z_var = np.zeros(n)
-        z_score = np.zeros(n)
+        z_evidence = np.zeros(n)
         if n == 0:
             return table, used_p, used_l
         if legs.size == 0 and persons.size == 0:
-            return self._missed(table), used_p, used_l
+            return self._missed(table, visible), used_p, used_l
         pos_xy, pos_cov = table.x[:, 0:2], table.p[:, 0:2, 0:2]
         coast_s = stamp_s - table.last_hit_s
         for round_mask in (table.confirmed, ~table.confirmed) if legs.size else ():
@@ -355,7 +386,12 @@ class PeopleTracker:
                 z_xy[ti] = legs.xy_m[idx].mean(axis=0)
                 std = mc.person_position_std_m if len(idx) == 2 else mc.single_leg_position_std_m
                 z_var[ti] = std**2
-                z_score[ti] = float(legs.score[idx].mean())
+                # Each leg is its own evidence: its score, and its position about the
+                # predicted centre (within a leg's spread of it) against clutter.
+                k = idx.shape[0]
+                leg_cov = np.broadcast_to(pos_cov[ti] + cfg.leg_spread_std_m**2 * np.eye(2), (k, 2, 2))
+                kin = kinematic_log_odds(legs.xy_m[idx] - pos_xy[ti], leg_cov, cfg.existence)
+                z_evidence[ti] = float((score_log_odds(legs.score[idx], cfg.existence) + kin).sum())
         if cfg.person_positions and persons.size:
             cost, ok = gated_costs(
                 pos_xy,
@@ -373,7 +409,10 @@ class PeopleTracker:
                 has_pos[t_idx] = True
                 z_xy[t_idx] = persons.xy_m[d_idx]
                 z_var[t_idx] = persons.position_var_m2[d_idx]
-                z_score[t_idx] = persons.score[d_idx]
+                person_cov = pos_cov[t_idx] + persons.position_var_m2[d_idx, None, None] * np.eye(2)
+                z_evidence[t_idx] = score_log_odds(persons.score[d_idx], cfg.existence) + kinematic_log_odds(
+                    persons.xy_m[d_idx] - pos_xy[t_idx], person_cov, cfg.existence
+                )
         has_yaw = np.zeros(n, dtype=bool)
         z_yaw = np.zeros(n)
         z_yaw_var = np.zeros(n)
@@ -410,29 +449,29 @@ class PeopleTracker:
                 r = z_yaw_var[sel][:, None, None]
                 hx, mmask, gmask = _h_yaw, _YAW_ONLY, _GAIN_YAW_ONLY
             x[sel], p[sel] = ukf.update(x[sel], p[sel], z, r, hx, cfg.sigma, STATE_ANGLES, mmask, gmask)
-        evidence = np.where(has_pos, z_score, 0.0)
-        confidence = table.confidence + cfg.confidence_gain * (evidence - table.confidence)
         table = table.with_state(x, p).with_bookkeeping(
             hits=table.hits + has_pos,
             misses=np.where(has_pos, 0, table.misses + 1),
             last_hit_s=np.where(has_pos, stamp_s, table.last_hit_s),
             confirmed=table.confirmed,
-            confidence=confidence,
+            log_odds=update_log_odds(table.log_odds, has_pos, z_evidence, visible, cfg.existence),
         )
         return table, used_p, used_l
 
-    def _missed(self, table: TrackTable) -> TrackTable:
-        """Every track missed this scan: confidence decays, misses count up."""
+    def _missed(self, table: TrackTable, visible: np.ndarray) -> TrackTable:
+        """Every track missed this scan: existence falls, misses count up."""
         cfg = self.config
+        missed = np.zeros(table.size, dtype=bool)
         return table.with_bookkeeping(
             hits=table.hits,
             misses=table.misses + 1,
             last_hit_s=table.last_hit_s,
             confirmed=table.confirmed,
-            confidence=table.confidence * (1.0 - cfg.confidence_gain),
+            log_odds=update_log_odds(table.log_odds, missed, np.zeros(table.size), visible, cfg.existence),
         )
 
-    def _births(self, table: TrackTable, meas: MeasurementSet, stamp_s: float) -> TrackTable:
+    def _births(self, table: TrackTable, meas: MeasurementSet, evidence: FloatArray, stamp_s: float) -> TrackTable:
+        """Start tentative tracks at measurements ``(D,)``; ``evidence`` ``(D,)`` is their existence log-odds."""
         cfg = self.config
         if meas.size == 0:
             return table
@@ -472,7 +511,7 @@ class PeopleTracker:
             born_s=np.full(n, stamp_s),
             last_hit_s=np.full(n, stamp_s),
             confirmed=np.full(n, cfg.confirm_hits <= 1),
-            confidence=cfg.confidence_gain * meas.score[idx],
+            log_odds=np.clip(evidence[idx], -cfg.existence.max_log_odds, cfg.existence.max_log_odds),
         )
         return table.concat(born)
 
@@ -481,7 +520,7 @@ class PeopleTracker:
         if table.size == 0:
             return table
         confirmed = table.confirmed | (table.hits >= cfg.confirm_hits)
-        table = table.with_bookkeeping(table.hits, table.misses, table.last_hit_s, confirmed, table.confidence)
+        table = table.with_bookkeeping(table.hits, table.misses, table.last_hit_s, confirmed, table.log_odds)
         return table.take(confirmed | (table.misses <= cfg.tentative_max_misses))
 
     def _tracks(self, mask: np.ndarray) -> list[Track]:
@@ -501,7 +540,7 @@ class PeopleTracker:
                     vy_mps=float(x[3]),
                     yaw_rad=float(x[4]),
                     covariance=t.p[i].copy(),
-                    confidence=float(t.confidence[i]),
+                    confidence=float(probability(t.log_odds[i : i + 1])[0]),
                     coasting=bool(t.misses[i] > 0),
                 )
             )
