@@ -10,7 +10,7 @@ import pytest
 from attendant.tracking.bench import StraightWalker
 from attendant.tracking.lock import LockConfig, TargetLock
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
-from attendant.types import Detection, LockState, Pose2D
+from attendant.types import Detection, LockState, Pose2D, Track
 
 DT = 0.05
 
@@ -102,3 +102,21 @@ def test_acquires_the_person_in_front_or_the_requested_id() -> None:
     by_id = TargetLock(LockConfig(), target_id=tracks[0].track_id)
     by_id.update(tracks, t, robot)
     assert by_id.target_id == tracks[0].track_id
+
+
+def _track(track_id: int, t: float, x: float, y: float, coasting: bool = False) -> Track:
+    return Track(track_id, t, "map", x, y, 0.0, 0.0, 0.0, np.eye(5) * 0.01, 1.0, coasting)
+
+
+def test_a_bystander_born_again_where_they_stood_does_not_take_the_lock() -> None:
+    lock = TargetLock(LockConfig(lost_after_s=2.5))
+    lock.update([_track(1, 0.0, 2.0, 0.0), _track(2, 0.0, 2.7, 0.1)], 0.0, None)
+    assert lock.target_id == 1
+    lock.update([_track(1, 0.1, 2.0, 0.0, coasting=True), _track(2, 0.1, 2.7, 0.1)], 0.1, None)
+    # the standing bystander's track is dropped and born again as 3 where they stand, 0.7 m away
+    for k in range(2, 10):
+        state = lock.update([_track(3, 0.1 * k, 2.7, 0.1)], 0.1 * k, None)
+    assert lock.target_id == 1 and state is LockState.COASTING and lock.reacquisitions == 0
+    # a new track at the target's own place does take over
+    state = lock.update([_track(3, 1.0, 2.7, 0.1), _track(4, 1.0, 2.05, 0.0)], 1.0, None)
+    assert lock.target_id == 4 and state is LockState.LOCKED and lock.reacquisitions == 1

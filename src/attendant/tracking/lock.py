@@ -14,8 +14,12 @@ take over, and only if it appeared within a radius of the predicted position tha
 with the time since the target was seen (``reacquire_radius_m +
 reacquire_speed_mps * t``, at most ``reacquire_max_radius_m``), its velocity is
 consistent with the target's extrapolated velocity (``reacquire_max_speed_change_mps``;
-the extrapolation decays, so a target that stopped or sat down while hidden is found) and no other
-candidate is nearly as close (``reacquire_ambiguity_ratio``).
+the extrapolation decays, so a target that stopped or sat down while hidden is found), it is
+not nearer to where another person stood when the target was lost than to the target's
+predicted position (a bystander standing there, slower than ``still_speed_mps``, whose
+track was dropped and born again is not the target; a new track's velocity is unknown, so
+only tracks whose velocity is known that well count),
+and no other candidate is nearly as close (``reacquire_ambiguity_ratio``).
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ class LockConfig:
     reacquire_max_radius_m: float = 3.0
     reacquire_max_speed_change_mps: float = 1.2
     reacquire_ambiguity_ratio: float = 1.5
+    still_speed_mps: float = 0.3
 
     def __post_init__(self) -> None:
         for name in (
@@ -50,6 +55,7 @@ class LockConfig:
             "reacquire_radius_m",
             "reacquire_max_radius_m",
             "reacquire_max_speed_change_mps",
+            "still_speed_mps",
         ):
             value = getattr(self, name)
             if not value > 0.0:
@@ -77,6 +83,7 @@ class TargetLock:
         self._estimate: Track | None = None
         self._known_ids: set[int] = set()
         self._known_at_loss: set[int] | None = None
+        self._others_at_loss: list[tuple[float, float]] = []
         self._handovers = 0
 
     @property
@@ -126,6 +133,7 @@ class TargetLock:
             return
         if self._known_at_loss is None:
             self._known_at_loss = set(self._known_ids)
+            self._others_at_loss = [(t.x_m, t.y_m) for t in tracks if self._standing_other(t)]
         predicted = current if current is not None else self._predicted(stamp_s)
         candidate = self._reacquire(tracks, stamp_s, predicted)
         if candidate is not None:
@@ -136,6 +144,14 @@ class TargetLock:
         last = self._last
         lost = last is None or stamp_s - last.stamp_s > self.config.lost_after_s
         self._state = LockState.LOST if lost else LockState.COASTING
+
+    def _standing_other(self, track: Track) -> bool:
+        """Whether ``track`` is someone else, measured now and known to stand (slow, with a settled velocity)."""
+        if track.track_id == self._target_id or track.coasting:
+            return False
+        velocity_std = math.sqrt(max(0.0, float(track.covariance[2, 2] + track.covariance[3, 3])))
+        limit = self.config.still_speed_mps
+        return bool(track.speed_mps < limit and velocity_std < limit)
 
     def _follow(self, track: Track) -> None:
         self._target_id = track.track_id
@@ -200,6 +216,8 @@ class TargetLock:
                 continue
             d = math.hypot(t.x_m - predicted.x_m, t.y_m - predicted.y_m)
             dv = math.hypot(t.vx_mps - predicted.vx_mps, t.vy_mps - predicted.vy_mps)
+            if any(math.hypot(t.x_m - x, t.y_m - y) < d for x, y in self._others_at_loss):
+                continue  # where someone else stood: that person's track born again
             if d <= radius and dv <= cfg.reacquire_max_speed_change_mps:
                 candidates.append((d, t))
         if not candidates:
