@@ -120,3 +120,35 @@ def test_a_bystander_born_again_where_they_stood_does_not_take_the_lock() -> Non
     # a new track at the target's own place does take over
     state = lock.update([_track(3, 1.0, 2.7, 0.1), _track(4, 1.0, 2.05, 0.0)], 1.0, None)
     assert lock.target_id == 4 and state is LockState.LOCKED and lock.reacquisitions == 1
+
+
+def _moving(track_id: int, t: float, x: float, y: float, vx: float, vy: float = 0.0) -> Track:
+    return Track(track_id, t, "map", x, y, vx, vy, 0.0, np.eye(5) * 0.01, 1.0, False)
+
+
+def _swap_run(swap: bool, companion: bool = False) -> TargetLock:
+    """The target walks at 1 m/s along x past someone at x = 3 m (standing, or walking beside it)."""
+    lock = TargetLock(LockConfig())
+    for k in range(60):
+        t = 0.1 * k
+        tx = 1.0 + 1.0 * min(t, 2.0)  # the target walks to x = 3 m by t = 2 s ...
+        ox, ovx = (tx, 1.0) if companion else (3.0, 0.0)
+        if t >= 2.0 and (swap or companion):
+            # ... and its track stops there, while the other track walks on as the target did
+            target, other = _moving(1, t, 3.0 if swap else tx, 0.0, 0.0), _moving(2, t, 1.0 + t, 0.3, 1.0)
+        elif t >= 2.0:
+            target, other = _moving(1, t, 1.0 + t, 0.0, 1.0), _moving(2, t, 3.0, 0.3, 0.0)  # it walks on
+        else:
+            target, other = _moving(1, t, tx, 0.0, 1.0), _moving(2, t, ox, 0.3, ovx)
+        lock.update([target, other], t, None)
+    return lock
+
+
+def test_identity_swap_at_a_standing_bystander_is_undone() -> None:
+    swapped = _swap_run(swap=True)
+    assert swapped.target_id == 2 and swapped.reacquisitions == 1  # the lock followed the walker on
+    passed = _swap_run(swap=False)
+    assert passed.target_id == 1 and passed.reacquisitions == 0  # no swap: nothing changes
+    # a companion walking beside the target walks on when the target stops: the lock stays
+    stopped = _swap_run(swap=False, companion=True)
+    assert stopped.target_id == 1 and stopped.reacquisitions == 0

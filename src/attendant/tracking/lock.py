@@ -20,11 +20,24 @@ predicted position (a bystander standing there, slower than ``still_speed_mps``,
 track was dropped and born again is not the target; a new track's velocity is unknown, so
 only tracks whose velocity is known that well count),
 and no other candidate is nearly as close (``reacquire_ambiguity_ratio``).
+
+Identity check: the tracker itself can swap identities when the target walks close past a
+standing bystander: the target's track takes the bystander's legs and stops, and the target
+walks on as a new track or as the bystander's. A newborn or standing track that comes within
+``identity_watch_radius_m`` of the target is watched for ``identity_check_s``. The lock
+moves to it once it moves on as the target was moving ``identity_lookback_s`` before (within
+``identity_speed_change_mps`` of that velocity, and nearer the constant-velocity prediction
+from then) while the target's track has lost that velocity: by ``identity_stop_change_mps``
+for a newborn, or by coming to stand within ``identity_swap_radius_m`` of where the standing
+one stood (the two swapped places). A target who stops, turns or sits keeps the lock: the
+other then does not move as the target did; a companion walking beside the target is not
+watched (neither newborn nor standing).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -45,6 +58,13 @@ class LockConfig:
     reacquire_max_speed_change_mps: float = 1.2
     reacquire_ambiguity_ratio: float = 1.5
     still_speed_mps: float = 0.3
+    identity_watch_radius_m: float = 1.2
+    identity_lookback_s: float = 1.0
+    identity_check_s: tuple[float, float] = (0.5, 2.0)
+    identity_speed_change_mps: float = 0.5
+    identity_stop_change_mps: float = 0.8
+    identity_min_speed_mps: float = 0.5
+    identity_swap_radius_m: float = 0.4
 
     def __post_init__(self) -> None:
         for name in (
@@ -56,14 +76,36 @@ class LockConfig:
             "reacquire_max_radius_m",
             "reacquire_max_speed_change_mps",
             "still_speed_mps",
+            "identity_watch_radius_m",
+            "identity_lookback_s",
+            "identity_speed_change_mps",
+            "identity_stop_change_mps",
+            "identity_min_speed_mps",
+            "identity_swap_radius_m",
         ):
             value = getattr(self, name)
             if not value > 0.0:
                 raise ValueError(f"{name} must be positive, got {value}")
         if self.reacquire_speed_mps < 0.0:
             raise ValueError(f"reacquire_speed_mps must be >= 0, got {self.reacquire_speed_mps}")
+        lo, hi = self.identity_check_s
+        if not 0.0 <= lo < hi:
+            raise ValueError(
+                f"identity_check_s must be (start, end) with 0 <= start < end, got {self.identity_check_s}"
+            )
         if self.reacquire_ambiguity_ratio < 1.0:
             raise ValueError(f"reacquire_ambiguity_ratio must be >= 1, got {self.reacquire_ambiguity_ratio}")
+
+
+@dataclass(frozen=True)
+class _Watch:
+    """A track that came near the target: since when, the target's state before, how it stood."""
+
+    track_id: int
+    reference: Track
+    since_s: float
+    newborn: bool
+    other_xy_m: tuple[float, float]
 
 
 class TargetLock:
@@ -85,6 +127,8 @@ class TargetLock:
         self._known_at_loss: set[int] | None = None
         self._others_at_loss: list[tuple[float, float]] = []
         self._handovers = 0
+        self._history: deque[Track] = deque()
+        self._watches: list[_Watch] = []
 
     @property
     def target_id(self) -> int | None:
@@ -124,8 +168,74 @@ class TargetLock:
                 self._follow(chosen)
         else:
             self._keep(by_id.get(self._target_id), tracks, stamp_s)
+            self._check_identity(by_id, stamp_s)
         self._known_ids.update(by_id)
         return self._state
+
+    def _check_identity(self, by_id: dict[int, Track], stamp_s: float) -> None:
+        """Watch tracks that come near the target; move the lock when the tracker swapped identities."""
+        cfg = self.config
+        target = by_id.get(self._target_id) if self._target_id is not None else None
+        if target is not None and not target.coasting:
+            self._history.append(target)
+        while self._history and stamp_s - self._history[0].stamp_s > cfg.identity_lookback_s + cfg.identity_check_s[1]:
+            self._history.popleft()
+        here = self._estimate
+        watched = {w.track_id for w in self._watches}
+        if here is not None:
+            for t in by_id.values():
+                if t.track_id == self._target_id or t.track_id in watched or t.coasting:
+                    continue
+                if math.hypot(t.x_m - here.x_m, t.y_m - here.y_m) > cfg.identity_watch_radius_m:
+                    continue
+                ref = self._state_before(stamp_s - cfg.identity_lookback_s)
+                if ref is not None and ref.speed_mps >= cfg.identity_min_speed_mps:
+                    newborn = t.track_id not in self._known_ids
+                    standing = self._standing_other(t)
+                    if newborn or standing:
+                        self._watches.append(_Watch(t.track_id, ref, stamp_s, newborn, (t.x_m, t.y_m)))
+        self._watches = [
+            w for w in self._watches if stamp_s - w.since_s <= cfg.identity_check_s[1] and w.track_id in by_id
+        ]
+        if target is None or target.coasting:
+            return
+        for w in self._watches:
+            other = by_id[w.track_id]
+            if stamp_s - w.since_s < cfg.identity_check_s[0] or other.coasting or other.track_id == target.track_id:
+                continue
+            if self._swapped(target, other, w, stamp_s):
+                self._handovers += 1
+                self._watches = []
+                self._history.clear()
+                self._follow(other)
+                return
+
+    def _swapped(self, target: Track, other: Track, watch: _Watch, stamp_s: float) -> bool:
+        """Whether ``other`` now moves as the target did and the target's track has stopped.
+
+        A newborn ``other`` must take the target's motion while the target's track lost it by
+        ``identity_stop_change_mps``; an ``other`` who stood there must in addition have left
+        the target's track standing where they stood (the positions swapped).
+        """
+        cfg, ref = self.config, watch.reference
+        dt = stamp_s - ref.stamp_s
+        px, py = ref.x_m + ref.vx_mps * dt, ref.y_m + ref.vy_mps * dt
+        d_other = math.hypot(other.x_m - px, other.y_m - py)
+        d_target = math.hypot(target.x_m - px, target.y_m - py)
+        dv_other = math.hypot(other.vx_mps - ref.vx_mps, other.vy_mps - ref.vy_mps)
+        dv_target = math.hypot(target.vx_mps - ref.vx_mps, target.vy_mps - ref.vy_mps)
+        if not (dv_other <= cfg.identity_speed_change_mps < dv_target and d_other < d_target):
+            return False
+        if watch.newborn:
+            return dv_target >= cfg.identity_stop_change_mps
+        sx, sy = watch.other_xy_m
+        return math.hypot(target.x_m - sx, target.y_m - sy) <= cfg.identity_swap_radius_m
+
+    def _state_before(self, stamp_s: float) -> Track | None:
+        """The target's measured state nearest to ``stamp_s`` in the recent history (None if empty)."""
+        if not self._history:
+            return None
+        return min(self._history, key=lambda t: abs(t.stamp_s - stamp_s))
 
     def _keep(self, current: Track | None, tracks: Sequence[Track], stamp_s: float) -> None:
         if current is not None and not current.coasting:
