@@ -24,7 +24,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from attendant.io.recording import McapRecorder, read_recording
-from attendant.io.ros2.attendant_node import AttendantNode
+from attendant.io.ros2.attendant_node import AttendantNode, AttendantNodeConfig
 from attendant.io.ros2.node import NodeConfig
 from attendant.io.ros2.stack import StackOutput
 from attendant.sim import SimEnv
@@ -63,9 +63,9 @@ def test_two_process_loop_matches_in_process_and_records(tmp_path: Path, monkeyp
     domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
     env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
-    sim_rec = tmp_path / "sim.mcap"
+    sim_rec = tmp_path / "sim"
     sim_cmd = [sys.executable, "-m", "attendant.cli", "ros2", "sim", "scenario1", "--seed", "4"]
-    sim_cmd += ["--lockstep", "--duration", str(DURATION_S), "--domain-id", str(domain), "--json"]
+    sim_cmd += ["--lockstep", "--cmd-timeout", "3", "--duration", str(DURATION_S), "--domain-id", str(domain), "--json"]
     sim_cmd += ["--wait-for-subscribers", "20", "--record", str(sim_rec), "--remap", "odom:=robot/odom"]
     child = subprocess.Popen(sim_cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     scenario = load_scenario(resolve_scenario("scenario1"))
@@ -75,6 +75,7 @@ def test_two_process_loop_matches_in_process_and_records(tmp_path: Path, monkeyp
         NodeConfig("attendant", domain, remaps=(("odom", "robot/odom"),)),
         lambda grid, seats, cfg: OdometryPStack(),
         seats=scenario.seats,
+        config=AttendantNodeConfig(frame_window_s=0.5),  # lockstep on a loaded host: wait for every scan
         recorder=recorder,
     )
     try:
@@ -120,4 +121,5 @@ def test_two_process_loop_matches_in_process_and_records(tmp_path: Path, monkeyp
     assert len(list(read_recording(sim_rec))) == sum(counts.values())
     partial = tmp_path / "attendant.mcap"
     partial.write_bytes(full.saved)
+    assert (sim_rec / "metadata.yaml").exists()
     assert len(list(read_recording(partial))) > 10

@@ -57,6 +57,12 @@ CASES = [
         ),
     ),
     ("rosgraph_msgs/msg/Clock", lambda f: cv.clock_to_ros(12.5, f)),
+    (
+        "geometry_msgs/msg/PoseWithCovarianceStamped",
+        lambda f: cv.pose_with_covariance_stamped_to_ros(
+            Pose2D(1.5, -2, 0.7), np.array([[0.04, 0.01, 0], [0.01, 0.09, 0], [0, 0, 0.02]]), 3.25, "map", f
+        ),
+    ),
 ]
 
 
@@ -126,6 +132,14 @@ def test_round_trips_through_the_wire(families) -> None:
     )[0]
     assert (tf.parent_frame, tf.child_frame, tf.z_m) == ("base_link", "rear_waist", 0.95)
     assert abs(abs(tf.pose.yaw_rad) - math.pi) < 1e-12
+    cov = np.array([[0.25, 0.01, 0.0], [0.01, 0.25, 0.0], [0.0, 0.0, 0.0685]])
+    pose, cov_back = cv.pose_with_covariance_stamped_from_ros(
+        idl.PoseWithCovarianceStamped.deserialize(
+            cv.pose_with_covariance_stamped_to_ros(Pose2D(3, 4, 1.2), cov, 1.0, "map", fam).serialize()
+        )
+    )
+    assert pose.x_m == 3.0 and pose.yaw_rad == pytest.approx(1.2)
+    np.testing.assert_array_equal(cov_back, cov)
 
 
 def test_time_rounding_and_map_thresholds(families) -> None:

@@ -247,3 +247,50 @@ def test_simulator_node_stops_the_robot_when_commands_go_stale() -> None:
     # Sensor-data QoS keeps the last 5 scans for a reader that did not spin meanwhile.
     assert [round(cv.time_from_ros(m.header.stamp), 3) for m in scans] == [1.875, 1.9, 1.925, 1.95, 1.975]
     assert len(scans[0].ranges) == 1081
+
+
+def test_a_scan_after_its_frame_ran_joins_the_next_frame_instead_of_answering_it_twice() -> None:
+    domain = _domain()
+    stack = _RecordingStack()
+    topics = ("scan/a", "scan/b")
+    config = AttendantNodeConfig(scan_topics=topics, input_timeout_s=0.5, frame_window_s=0.05)
+    family = msgs.idl_family()
+    node = AttendantNode(NodeConfig("attendant", domain), lambda g, s, c: stack, config=config)
+    robot = Node(NodeConfig("robot", domain))
+    answers: list[int] = []
+    robot.subscribe("cmd_vel", msgs.Twist, lambda m: answers.append(int(m.sample_info.source_timestamp)))
+    pubs = {t: robot.publisher(t, msgs.LaserScan, QosProfile.SENSOR_DATA) for t in topics}
+    odom = robot.publisher("odom", msgs.Odometry, QosProfile.SENSOR_DATA)
+    tf = [cv.FrameTransform(0.0, "base_link", n, Pose2D(0.0, 0.0, 0.0), 0.3) for n in ("a", "b")]
+    robot.publisher("tf_static", msgs.TFMessage, QosProfile.LATCHED).publish(cv.tf_message_to_ros(tf, family))
+    node.set_map(OccupancyGrid(np.zeros((4, 5), dtype=np.int8), 0.5))
+    try:
+        assert _spin_until([node.node, robot], lambda: all(p.matched_subscriptions for p in pubs.values()))
+
+        def send(t: float, names: str) -> None:
+            odom.publish(cv.odometry_to_ros(Odometry(t, Pose2D(0.0, 0.0, 0.0)), family))
+            for n in names:
+                pubs[f"scan/{n}"].publish(
+                    cv.laser_scan_to_ros(LaserScan(t, n, -1.0, 0.01, 0.1, 30.0, np.ones(51)), family)
+                )
+
+        def run(duration_s: float) -> None:
+            deadline = time.monotonic() + duration_s
+            while time.monotonic() < deadline:
+                node.spin(0.01)
+                robot.spin_once(0.0)
+
+        send(1.0, "ab")
+        run(0.1)
+        send(1.025, "a")  # b is late: the frame runs on a alone after the window
+        run(0.1)
+        send(1.025, "b")  # b of that frame: it must not start a second answer to 1.025
+        run(0.1)
+        send(1.05, "a")
+        run(0.1)
+    finally:
+        node.close()
+        robot.close()
+    assert [(n, t) for n, _, t in stack.calls] == [(2, 1.0), (1, 1.025), (2, 1.05)]
+    assert answers == [1_000_000_000, 1_025_000_000, 1_050_000_000]
+    assert node.summary.late_scans == 1 and node.summary.partial_frames == 1

@@ -10,6 +10,7 @@ from rosbags.rosbag2 import Reader
 from attendant.errors import AttendantError
 from attendant.io.recording import McapRecorder
 from attendant.io.ros2 import conversions as cv
+from attendant.io.ros2.qos import QosProfile
 from attendant.io.ros2.replay import ReplayConfig, replay_bag
 from attendant.io.ros2.stack import StackOutput
 from attendant.types import HumanState, LaserScan, Odometry, Pose2D, Twist2D
@@ -34,7 +35,7 @@ def _bag(path: Path, frames: int) -> None:
             cv.FrameTransform(0.0, "base_link", "front", Pose2D(0.25, 0.0, 0.0), 0.3),
             cv.FrameTransform(0.0, "base_link", "rear", Pose2D(-0.25, 0.0, np.pi), 0.3),
         ]
-        rec.write("tf_static", cv.tf_message_to_ros(mounts, fam), 0, latched=True)
+        rec.write("tf_static", cv.tf_message_to_ros(mounts, fam), 0, QosProfile.LATCHED)
         for k in range(frames):
             t = 100.0 + 0.025 * k
             ns = round(t * 1e9)
@@ -45,10 +46,10 @@ def _bag(path: Path, frames: int) -> None:
 
 
 def test_replay_groups_frames_and_records_outputs(tmp_path: Path) -> None:
-    bag = tmp_path / "in.mcap"
+    bag = tmp_path / "in"  # a rosbag2 folder
     _bag(bag, 30)
     stack = CountingStack()
-    out = tmp_path / "out.mcap"
+    out = tmp_path / "out"
     config = ReplayConfig(scan_topics=("/scan/front", "/scan/rear"), odom_topic="/odom")
     with McapRecorder.open(out) as rec:
         summary = replay_bag(bag, stack, config, rec)
@@ -95,16 +96,16 @@ def test_replay_and_recover_commands(tmp_path: Path, capsys: pytest.CaptureFixtu
 
     from attendant.cli import main
 
-    bag = tmp_path / "in.mcap"
+    bag = tmp_path / "in"
     _bag(bag, 10)
-    out = tmp_path / "out.mcap"
+    out = tmp_path / "out"
     args = ["replay", str(bag), "--scenario", "scenario1", "--scan-topic", "/scan/front", "--scan-topic", "/scan/rear"]
     args += ["--stack", "attendant.io.ros2.stack:stop_stack", "--record", str(out), "--json"]
     assert main(args) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["frames"] == 10 and result["recorded_messages"] == 10 * 2 + 10 + 10 * 2
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(out.read_bytes()[:-200])
+    cut.write_bytes((out / "out_0.mcap").read_bytes()[:-200])
     assert main(["ros2", "recover", str(cut), str(tmp_path / "whole.mcap")]) == 0
     assert "50 messages recovered" in capsys.readouterr().out
     assert main(["replay", str(bag), "--stack", "nomodule:f", "--scenario", "scenario1"]) == 2

@@ -7,7 +7,12 @@ topic               type                        QoS          direction
 ``odom``            nav_msgs/Odometry           sensor data  in
 ``map``             nav_msgs/OccupancyGrid      latched      in (the stack is built when it arrives)
 ``tf_static``       tf2_msgs/TFMessage          latched      in: ``base_link`` -> scanner mounts and heights
+``initialpose``     geometry_msgs/              default      in: restart localisation there (RViz's "2D Pose
+                    PoseWithCovarianceStamped                Estimate"; ``map`` frame)
 ``cmd_vel``         geometry_msgs/Twist         default      out, once per frame
+``tf``              tf2_msgs/TFMessage          tf           out: ``map`` -> ``odom`` from the localiser
+``robot_pose``      geometry_msgs/              default      out: the pose estimate and its covariance (``map``)
+                    PoseWithCovarianceStamped
 ``people``          geometry_msgs/PoseArray     default      out: tracked people (``map``)
 ``target/state``    std_msgs/String             default      out: ``initial`` / ``walking`` / ``standing`` / ``sitting``
 ``goal``            geometry_msgs/PoseStamped   default      out: where the robot is heading
@@ -20,9 +25,16 @@ tells a reader which frame a command answers.
 A frame is complete when every live scanner (one heard within ``input_timeout_s``;
 a scanner not heard yet, for that long after the first scan of any) has sent a scan since the last frame and
 odometry as new as the newest scan has arrived, or ``frame_window_s`` after the first
-scan of the frame arrived (the stack then gets the newest odometry there is). The node then calls the :class:`~attendant.io.ros2.stack.Stack` and publishes
-its outputs. Without fresh scans or odometry for ``input_timeout_s``, without a map,
+scan of the frame arrived (the stack then gets the newest odometry there is). A scan
+that arrives after its frame ran waits for the next frame rather than answering that
+frame a second time. The node then calls the :class:`~attendant.io.ros2.stack.Stack` and publishes
+its outputs (``cmd_vel`` first). Without fresh scans or odometry for ``input_timeout_s``, without a map,
 or when the stack fails, the node commands zero velocity (and says why in the log).
+
+The pose estimate, ``robot_pose`` and ``tf`` come from a stack that is
+:class:`~attendant.io.ros2.stack.Localizing` (the default attendant is, through
+:mod:`~attendant.io.ros2.attendant_stack`); the initial pose (``initial_pose``, then any
+``initialpose`` message) is handed to it, and again whenever the stack is rebuilt.
 """
 
 from __future__ import annotations
@@ -41,9 +53,10 @@ from cyclonedds.idl import IdlStruct
 from attendant.io.recording import McapRecorder
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
+from attendant.io.ros2.attendant_stack import node_stack
 from attendant.io.ros2.node import Node, NodeConfig
 from attendant.io.ros2.qos import QosProfile
-from attendant.io.ros2.stack import Stack, StackFactory, StackOutput
+from attendant.io.ros2.stack import Localizing, Stack, StackFactory, StackOutput
 from attendant.types import LaserScan, Odometry, Pose2D, Twist2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
@@ -61,10 +74,15 @@ class AttendantNodeConfig:
     Attributes:
         scan_topics: the scanners' topics, in the order the stack receives them.
         frame_window_s: longest wait (wall s) for the other scanners once one scan of a
-            frame is in.
+            frame is in; a scan of a frame that already ran (stamped no later than it, and
+            within ``input_timeout_s``; ``late_scans``) joins the next frame instead of starting one.
         input_timeout_s: scans or odometry older than this (wall s) stop the robot; a
             scanner silent this long is left out of frames.
         max_beams: scans with more beams are rejected as oversized.
+        initial_pose: where the robot starts in the map (None: the stack localises globally
+            until an ``initialpose`` message arrives).
+        publish_tf: publish ``map_frame`` -> ``odom_frame`` on ``tf`` from the pose estimate
+            (off when another node, e.g. a simulator or ``amcl``, owns that transform).
     """
 
     scan_topics: tuple[str, ...] = DEFAULT_SCAN_TOPICS
@@ -74,7 +92,14 @@ class AttendantNodeConfig:
     people_topic: str = "people"
     state_topic: str = "target/state"
     goal_topic: str = "goal"
+    initial_pose_topic: str = "initialpose"
+    pose_topic: str = "robot_pose"
+    tf_topic: str = "tf"
     base_frame: str = "base_link"
+    odom_frame: str = "odom"
+    map_frame: str = "map"
+    initial_pose: Pose2D | None = None
+    publish_tf: bool = True
     frame_window_s: float = 0.05
     input_timeout_s: float = 0.5
     max_beams: int = 10_000
@@ -88,31 +113,60 @@ class AttendantNodeConfig:
                 raise ValueError(f"{name} must be positive, got {value}")
         if self.max_beams < 1:
             raise ValueError(f"max_beams must be >= 1, got {self.max_beams}")
+        p = self.initial_pose
+        if p is not None and not all(math.isfinite(v) for v in (p.x_m, p.y_m, p.yaw_rad)):
+            raise ValueError(f"initial_pose must be finite, got {p}")
 
 
 @dataclass
 class AttendantRunSummary:
-    """What happened in one run of the attendant node.
+    """What happened in one run of the attendant node, and where its time went.
 
-    ``latencies_ms``: per frame, wall time (ms) from receiving its last scan to
-    publishing the command (stack time included).
+    Per frame (wall ms): ``latencies_ms`` from receiving its last scan to handing the
+    command to DDS (stack time included); ``gather_ms`` from receiving its first scan to
+    running it (waiting for the other scans and the odometry); ``stack_ms`` the stack's
+    step; ``cmd_ms`` building ``cmd_vel``; ``cmd_write_ms`` the DDS write call, which on a
+    busy host often returns only after the woken receiver ran (the command is there
+    before the call returns); ``outputs_ms`` the other outputs after it.
+    ``inputs``: per input topic, the mean take-and-deserialise and callback (conversion to
+    the package's types) time per sample.
     """
 
     frames: int = 0
     partial_frames: int = 0
+    late_scans: int = 0
     stop_commands: int = 0
     stack_errors: int = 0
     latencies_ms: list[float] = field(default_factory=list)
+    gather_ms: list[float] = field(default_factory=list)
+    stack_ms: list[float] = field(default_factory=list)
+    cmd_ms: list[float] = field(default_factory=list)
+    cmd_write_ms: list[float] = field(default_factory=list)
+    outputs_ms: list[float] = field(default_factory=list)
+    inputs: dict[str, dict[str, float | None]] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, object]:
-        """JSON-ready figures."""
-        lat = sorted(self.latencies_ms)
+        """JSON-ready figures (medians in ms)."""
+
+        def median(values: list[float]) -> float | None:
+            return round(statistics.median(values), 3) if values else None
+
         return {
             "frames": self.frames,
             "partial_frames": self.partial_frames,
+            "late_scans": self.late_scans,
             "stop_commands": self.stop_commands,
             "stack_errors": self.stack_errors,
-            "scan_to_cmd_in_node_median_ms": round(statistics.median(lat), 3) if lat else None,
+            "scan_to_cmd_in_node_median_ms": median(self.latencies_ms),
+            "profile_median_ms": {
+                "gather_scans": median(self.gather_ms),
+                "stack": median(self.stack_ms),
+                "build_cmd": median(self.cmd_ms),
+                "write_cmd": median(self.cmd_write_ms),
+                "publish_other_outputs": median(self.outputs_ms),
+            },
+            "stack_mean_ms": round(statistics.fmean(self.stack_ms), 3) if self.stack_ms else None,
+            "inputs": self.inputs,
         }
 
 
@@ -152,11 +206,19 @@ class AttendantNode:
         self._stopped_for: str | None = None
         self._idle_stopped = False
         self._first_scan_s: float | None = None
+        self._cmd_handed_s = -math.inf
+        self._cmd_sent_s = -math.inf
+        self._initial: tuple[Pose2D, float | None, float | None] | None = None
+        if self.config.initial_pose is not None:
+            self._initial = (self.config.initial_pose, None, None)
         c = self.config
         self._cmd_pub = self.node.publisher(c.cmd_topic, msgs.Twist)
         self._people_pub = self.node.publisher(c.people_topic, msgs.PoseArray)
         self._state_pub = self.node.publisher(c.state_topic, msgs.String)
         self._goal_pub = self.node.publisher(c.goal_topic, msgs.PoseStamped)
+        self._pose_pub = self.node.publisher(c.pose_topic, msgs.PoseWithCovarianceStamped)
+        self._tf_pub = self.node.publisher(c.tf_topic, msgs.TFMessage, QosProfile.TF) if c.publish_tf else None
+        self.node.subscribe(c.initial_pose_topic, msgs.PoseWithCovarianceStamped, self._on_initial_pose)
         self.node.subscribe(c.map_topic, msgs.OccupancyGrid, self._on_map, QosProfile.LATCHED)
         self.node.subscribe("tf_static", msgs.TFMessage, self._on_tf_static, QosProfile.LATCHED)
         self.node.subscribe(c.odom_topic, msgs.Odometry, self._on_odom, QosProfile.SENSOR_DATA)
@@ -165,23 +227,27 @@ class AttendantNode:
 
     # --- inputs ------------------------------------------------------------------------
 
-    def _record(self, topic: str, ros_type: str, stamp_s: float, msg: IdlStruct, latched: bool = False) -> None:
+    def _record(self, topic: str, ros_type: str, stamp_s: float, msg: IdlStruct, qos: QosProfile) -> None:
         if self.node.recorder is not None:
-            self.node.recorder.write_cdr(
-                self.node.resolve(topic), ros_type, round(stamp_s * 1e9), msg.serialize(), latched
-            )
+            self.node.recorder.write_cdr(self.node.resolve(topic), ros_type, round(stamp_s * 1e9), msg.serialize(), qos)
 
     def _on_map(self, msg: msgs.OccupancyGrid) -> None:
         grid = cv.occupancy_grid_from_ros(msg)
         if self._grid is None or not _same_grid(grid, self._grid):
             self.set_map(grid)
-        self._record(self.config.map_topic, "nav_msgs/msg/OccupancyGrid", cv.time_from_ros(msg.header.stamp), msg, True)
+        self._record(
+            self.config.map_topic,
+            "nav_msgs/msg/OccupancyGrid",
+            cv.time_from_ros(msg.header.stamp),
+            msg,
+            QosProfile.LATCHED,
+        )
 
     def set_map(self, grid: OccupancyGrid) -> None:
         """Build the stack for ``grid`` (a new map replaces the stack)."""
         replacing = self._stack is not None
         self._grid = grid
-        self._stack = self._factory(grid, self._seats, self._stack_config)
+        self._stack = node_stack(self._factory(grid, self._seats, self._stack_config))
         LOG.info(
             "%s stack for a %dx%d map at %.3f m/cell with %d seats",
             "rebuilt the" if replacing else "built the",
@@ -190,6 +256,36 @@ class AttendantNode:
             grid.resolution_m,
             len(self._seats),
         )
+        if self._initial is not None:
+            self._relocalize()
+
+    def _relocalize(self) -> None:
+        assert self._initial is not None
+        pose, std_xy, std_yaw = self._initial
+        if self._stack is None:
+            return
+        if not isinstance(self._stack, Localizing):
+            LOG.warning("the stack does not localise itself: initial pose %s ignored", pose)
+            return
+        try:
+            self._stack.relocalize(pose, std_xy, std_yaw)
+        except ValueError as exc:
+            LOG.warning("initial pose %s not taken: %s", pose, exc)
+            return
+        LOG.info("localisation restarted at x=%.3f m, y=%.3f m, yaw=%.3f rad", pose.x_m, pose.y_m, pose.yaw_rad)
+
+    def _on_initial_pose(self, msg: msgs.PoseWithCovarianceStamped) -> None:
+        frame = str(msg.header.frame_id).strip("/")
+        if frame not in ("", self.config.map_frame):
+            raise ValueError(f"initial pose is in frame {frame!r}, not {self.config.map_frame!r}")
+        pose, cov = cv.pose_with_covariance_stamped_from_ros(msg)
+        var_xy, var_yaw = max(cov[0, 0], cov[1, 1]), cov[2, 2]
+        self._initial = (
+            pose,
+            math.sqrt(var_xy) if var_xy > 0 else None,
+            math.sqrt(var_yaw) if var_yaw > 0 else None,
+        )
+        self._relocalize()
 
     def _on_tf_static(self, msg: msgs.TFMessage) -> None:
         for tf in cv.tf_message_from_ros(msg):
@@ -199,7 +295,7 @@ class AttendantNode:
     def _on_odom(self, msg: msgs.Odometry) -> None:
         self._odom = cv.odometry_from_ros(msg)
         self._odom_s = time.monotonic()
-        self._record(self.config.odom_topic, "nav_msgs/msg/Odometry", self._odom.stamp_s, msg)
+        self._record(self.config.odom_topic, "nav_msgs/msg/Odometry", self._odom.stamp_s, msg, QosProfile.SENSOR_DATA)
 
     def _scan_callback(self, topic: str) -> Callable[[msgs.LaserScan], None]:
         def on_scan(msg: msgs.LaserScan) -> None:
@@ -209,11 +305,13 @@ class AttendantNode:
                 raise ValueError(f"no tf_static transform {self.config.base_frame} -> {frame!r} yet")
             scan = cv.laser_scan_from_ros(msg, mount[0], mount[1], self.config.max_beams)
             now = time.monotonic()
-            self._pending[topic] = _Pending(scan, now)
             self._heard_s[topic] = now
             if self._first_scan_s is None:
                 self._first_scan_s = now
-            self._record(topic, "sensor_msgs/msg/LaserScan", scan.stamp_s, msg)
+            self._record(topic, "sensor_msgs/msg/LaserScan", scan.stamp_s, msg, QosProfile.SENSOR_DATA)
+            if not self._is_fresh(scan):
+                self.summary.late_scans += 1
+            self._pending[topic] = _Pending(scan, now)
 
         return on_scan
 
@@ -228,12 +326,25 @@ class AttendantNode:
 
     def _publish_cmd(self, cmd: Twist2D, stamp_s: float) -> None:
         ns = round(stamp_s * 1e9) if math.isfinite(stamp_s) else 0
-        self._cmd_pub.publish(cv.twist_to_ros(cmd, self.family), ns, source_ns=ns)
+        msg = cv.twist_to_ros(cmd, self.family)
+        self._cmd_handed_s = time.monotonic()
+        self._cmd_pub.publish(msg, ns, source_ns=ns)
+
+    def _is_fresh(self, scan: LaserScan) -> bool:
+        """Newer than the last frame run (or so much older that time went back: a restart).
+
+        A scan that is neither belongs to a frame that already ran (it came after the frame
+        window): it waits for the next frame instead of starting one, which would answer
+        the same frame twice.
+        """
+        behind = self._last_stamp_s - scan.stamp_s
+        return not 0.0 <= behind <= self.config.input_timeout_s
 
     def _frame_ready(self, now: float) -> bool:
-        if not self._pending:
+        fresh = [p for p in self._pending.values() if self._is_fresh(p.scan)]
+        if not fresh:
             return False
-        first = min(p.received_s for p in self._pending.values())
+        first = min(p.received_s for p in fresh)
         if now - first >= self.config.frame_window_s:
             return True
         timeout = self.config.input_timeout_s
@@ -247,7 +358,7 @@ class AttendantNode:
         """Run the stack if a frame is complete (or stop the robot on stale input); True if it ran."""
         now = time.monotonic()
         c = self.config
-        if not self._pending:
+        if not any(self._is_fresh(p.scan) for p in self._pending.values()):
             newest = max(self._heard_s.values(), default=-math.inf)
             if math.isfinite(newest) and now - newest > c.input_timeout_s and not self._idle_stopped:
                 self._stop(f"no scans for {c.input_timeout_s} s", self._last_stamp_s)
@@ -272,28 +383,47 @@ class AttendantNode:
         if self._odom is None or now - self._odom_s > c.input_timeout_s:
             self._stop(f"no odometry on /{self.node.resolve(c.odom_topic)} for {c.input_timeout_s} s", stamp)
             return False
+        odom = self._odom
+        t_stack = time.monotonic()
         try:
-            out = self._stack.step(scans, self._odom, stamp)
+            out = self._stack.step(scans, odom, stamp)
         except Exception:
             # The stack is someone else's code: whatever it raises, the robot must stop.
             self.summary.stack_errors += 1
             LOG.exception("the stack failed at t=%.3f s", stamp)
             self._stop("the stack failed", stamp)
             return False
-        self._publish(out, stamp)
-        self.summary.frames += 1
-        self.summary.latencies_ms.append((time.monotonic() - max(p.received_s for p in frame)) * 1e3)
+        t_cmd = time.monotonic()
+        self._publish(out, stamp, odom)
+        s = self.summary
+        s.frames += 1
+        s.latencies_ms.append((self._cmd_handed_s - max(p.received_s for p in frame)) * 1e3)
+        s.gather_ms.append((t_stack - min(p.received_s for p in frame)) * 1e3)
+        s.stack_ms.append((t_cmd - t_stack) * 1e3)
+        s.cmd_ms.append((self._cmd_handed_s - t_cmd) * 1e3)
+        s.cmd_write_ms.append((self._cmd_sent_s - self._cmd_handed_s) * 1e3)
+        s.outputs_ms.append((time.monotonic() - self._cmd_sent_s) * 1e3)
         self._stopped_for = None
         return True
 
-    def _publish(self, out: StackOutput, stamp_s: float) -> None:
-        f, ns = self.family, round(stamp_s * 1e9)
+    def _publish(self, out: StackOutput, stamp_s: float, odom: Odometry) -> None:
+        f, ns, c = self.family, round(stamp_s * 1e9), self.config
         self._publish_cmd(out.cmd, stamp_s)
+        self._cmd_sent_s = time.monotonic()
         self._people_pub.publish(cv.tracks_to_ros(out.tracks, stamp_s, out.frame_id, f), ns, source_ns=ns)
         if out.target_state is not None:
             self._state_pub.publish(cv.human_state_to_ros(out.target_state, f), ns, source_ns=ns)
         if out.goal is not None:
             self._goal_pub.publish(cv.pose_stamped_to_ros(out.goal, stamp_s, out.frame_id, f), ns, source_ns=ns)
+        if out.robot_pose is None:
+            return
+        cov = self._stack.pose_covariance() if isinstance(self._stack, Localizing) else None
+        pose_msg = cv.pose_with_covariance_stamped_to_ros(out.robot_pose, cov, stamp_s, out.frame_id, f)
+        self._pose_pub.publish(pose_msg, ns, source_ns=ns)
+        if self._tf_pub is not None:
+            map_to_odom = out.robot_pose.compose(odom.pose.inverse())
+            tf = cv.FrameTransform(stamp_s, c.map_frame, c.odom_frame, map_to_odom)
+            self._tf_pub.publish(cv.tf_message_to_ros([tf], f), ns, source_ns=ns)
 
     def spin(self, timeout_s: float) -> None:
         """Dispatch what arrives within ``timeout_s`` (wall s) and run every frame that completes."""
@@ -313,7 +443,16 @@ class AttendantNode:
             else:
                 self.spin(duration_s)
         finally:
-            self._publish_cmd(Twist2D(), self._last_stamp_s)
+            self.stop_robot()
+        return self.finish()
+
+    def stop_robot(self) -> None:
+        """Command zero velocity (on the way out, whatever stopped the node)."""
+        self._publish_cmd(Twist2D(), self._last_stamp_s)
+
+    def finish(self) -> AttendantRunSummary:
+        """The run's summary, with the per-topic input timings filled in."""
+        self.summary.inputs = {s.topic: s.stats.mean_us() for s in self.node.subscriptions if s.stats.received}
         return self.summary
 
     def close(self) -> None:

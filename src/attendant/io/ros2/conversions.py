@@ -163,6 +163,40 @@ def pose_stamped_from_ros(msg: Any) -> Pose2D:
     return pose2d_from_ros(msg.pose)
 
 
+_COV_INDEX = (0, 1, 5)
+"""Rows/columns of x, y and yaw in ROS's 6x6 pose covariance (x, y, z, roll, pitch, yaw)."""
+
+
+def pose_with_covariance_stamped_to_ros(
+    pose: Pose2D, covariance: FloatArray | None, stamp_s: float, frame_id: str, family: MessageFamily
+) -> Any:
+    """``geometry_msgs/PoseWithCovarianceStamped``; ``covariance`` ``(3, 3)`` over x, y, yaw (None: zeros)."""
+    cov6 = np.zeros((6, 6))
+    if covariance is not None:
+        cov6[np.ix_(_COV_INDEX, _COV_INDEX)] = np.asarray(covariance, dtype=np.float64).reshape(3, 3)
+    return family.make(
+        "geometry_msgs/msg/PoseWithCovarianceStamped",
+        header=header_to_ros(stamp_s, frame_id, family),
+        pose=family.make(
+            "geometry_msgs/msg/PoseWithCovariance",
+            pose=pose2d_to_ros(pose, family),
+            covariance=family.float64_array(cov6.reshape(-1)),
+        ),
+    )
+
+
+def pose_with_covariance_stamped_from_ros(msg: Any) -> tuple[Pose2D, FloatArray]:
+    """The planar pose and its ``(3, 3)`` covariance over x, y, yaw of a ``geometry_msgs/PoseWithCovarianceStamped``.
+
+    Raises:
+        ValueError: a non-finite field, or a covariance that is not 36 values.
+    """
+    cov = np.asarray(msg.pose.covariance, dtype=np.float64).reshape(-1)
+    if cov.size != 36 or not np.all(np.isfinite(cov)):
+        raise ValueError("PoseWithCovarianceStamped field 'pose.covariance' must be 36 finite values")
+    return pose2d_from_ros(msg.pose.pose), cov.reshape(6, 6)[np.ix_(_COV_INDEX, _COV_INDEX)].copy()
+
+
 def twist_to_ros(twist: Twist2D, family: MessageFamily) -> Any:
     """``geometry_msgs/Twist`` of a planar base velocity."""
     linear = family.make("geometry_msgs/msg/Vector3", x=twist.vx_mps, y=twist.vy_mps, z=0.0)

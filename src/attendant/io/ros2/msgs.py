@@ -1,4 +1,4 @@
-# mypy: disable-error-code="type-arg, valid-type, assignment"
+# mypy: disable-error-code="type-arg, valid-type, assignment, arg-type"
 # (cyclonedds IDL annotations such as ``sequence[float32]`` are typed by its own mypy plugin only.)
 """ROS 2 message types on the wire, as Cyclone DDS IDL structs.
 
@@ -14,12 +14,14 @@ them. Topic names on the wire are ``rt/<topic>`` (:func:`attendant.io.ros2.names
 
 import array as pyarray
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
 from cyclonedds.idl.types import array, float32, float64, int8, int32, sequence, uint32
 
+from attendant.io.ros2 import cdr
 from attendant.io.ros2.conversions import MessageFamily
 from attendant.io.ros2.names import ros_type_name
 from attendant.types import FloatArray
@@ -37,6 +39,7 @@ __all__ = [
     "PoseArray",
     "PoseStamped",
     "PoseWithCovariance",
+    "PoseWithCovarianceStamped",
     "Quaternion",
     "String",
     "TFMessage",
@@ -146,11 +149,27 @@ class PoseWithCovariance(IdlStruct, typename="geometry_msgs.msg.dds_.PoseWithCov
 
 @final
 @dataclass
+class PoseWithCovarianceStamped(IdlStruct, typename="geometry_msgs.msg.dds_.PoseWithCovarianceStamped_"):
+    """``geometry_msgs/msg/PoseWithCovarianceStamped`` (``/initialpose`` from RViz, a localiser's estimate)."""
+
+    header: Header = field(default_factory=Header)
+    pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
+
+
+@final
+@dataclass
 class Twist(IdlStruct, typename="geometry_msgs.msg.dds_.Twist_"):
     """``geometry_msgs/msg/Twist`` (m/s, rad/s)."""
 
     linear: Vector3 = field(default_factory=Vector3)
     angular: Vector3 = field(default_factory=Vector3)
+
+    def serialize(self, buffer: Any = None, endianness: Any = None, use_version_2: bool | None = None) -> bytes:
+        """CDR bytes (fast path for the default little-endian XCDR1: the command is on the latency path)."""
+        if buffer is not None or endianness is not None or use_version_2:
+            return super().serialize(buffer, endianness, use_version_2)
+        a, b = self.linear, self.angular
+        return cdr.encode_twist((a.x, a.y, a.z, b.x, b.y, b.z))
 
 
 @final
@@ -199,6 +218,50 @@ class Odometry(IdlStruct, typename="nav_msgs.msg.dds_.Odometry_"):
     pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
     twist: TwistWithCovariance = field(default_factory=TwistWithCovariance)
 
+    def serialize(self, buffer: Any = None, endianness: Any = None, use_version_2: bool | None = None) -> bytes:
+        """CDR bytes (:mod:`~attendant.io.ros2.cdr`'s fast path for the default little-endian XCDR1)."""
+        if buffer is not None or endianness is not None or use_version_2:
+            return super().serialize(buffer, endianness, use_version_2)
+        p, t = self.pose, self.twist
+        pose_cov: Any = p.covariance
+        twist_cov: Any = t.covariance
+        values = (
+            p.pose.position.x,
+            p.pose.position.y,
+            p.pose.position.z,
+            p.pose.orientation.x,
+            p.pose.orientation.y,
+            p.pose.orientation.z,
+            p.pose.orientation.w,
+            *pose_cov,
+            t.twist.linear.x,
+            t.twist.linear.y,
+            t.twist.linear.z,
+            t.twist.angular.x,
+            t.twist.angular.y,
+            t.twist.angular.z,
+            *twist_cov,
+        )
+        h = self.header
+        return cdr.encode_odometry(h.stamp.sec, h.stamp.nanosec, h.frame_id, self.child_frame_id, values)
+
+    @classmethod
+    def deserialize(cls, data: bytes, has_header: bool = True, use_version_2: bool | None = None) -> "Odometry":
+        """From CDR bytes (fast path for little-endian XCDR1; Cyclone's decoder for the rest)."""
+        if not has_header or use_version_2 is not None:
+            return super().deserialize(data, has_header, use_version_2)
+        try:
+            f = cdr.decode_odometry(data)
+        except ValueError:
+            return super().deserialize(data)
+        v = f.values
+        return cls(
+            header=Header(Time(f.sec, f.nanosec), f.frame_id),
+            child_frame_id=f.child_frame_id,
+            pose=PoseWithCovariance(Pose(Point(*v[0:3]), Quaternion(*v[3:7])), list(v[7:43])),
+            twist=TwistWithCovariance(Twist(Vector3(*v[43:46]), Vector3(*v[46:49])), list(v[49:85])),
+        )
+
 
 @final
 @dataclass
@@ -238,6 +301,48 @@ class LaserScan(IdlStruct, typename="sensor_msgs.msg.dds_.LaserScan_"):
     ranges: sequence[float32] = field(default_factory=list)
     intensities: sequence[float32] = field(default_factory=list)
 
+    def serialize(self, buffer: Any = None, endianness: Any = None, use_version_2: bool | None = None) -> bytes:
+        """CDR bytes (:mod:`~attendant.io.ros2.cdr`'s fast path for the default little-endian XCDR1)."""
+        if buffer is not None or endianness is not None or use_version_2:
+            return super().serialize(buffer, endianness, use_version_2)
+        limits = (
+            self.angle_min,
+            self.angle_max,
+            self.angle_increment,
+            self.time_increment,
+            self.scan_time,
+            self.range_min,
+            self.range_max,
+        )
+        h = self.header
+        return cdr.encode_laser_scan(h.stamp.sec, h.stamp.nanosec, h.frame_id, limits, self.ranges, self.intensities)
+
+    @classmethod
+    def deserialize(cls, data: bytes, has_header: bool = True, use_version_2: bool | None = None) -> "LaserScan":
+        """From CDR bytes (fast path for little-endian XCDR1; Cyclone's decoder for the rest).
+
+        ``ranges`` and ``intensities`` come back as ``array.array("f")``.
+        """
+        if not has_header or use_version_2 is not None:
+            return super().deserialize(data, has_header, use_version_2)
+        try:
+            f = cdr.decode_laser_scan(data)
+        except ValueError:
+            return super().deserialize(data)
+        a_min, a_max, a_inc, t_inc, scan_time, r_min, r_max = f.limits
+        return cls(
+            header=Header(Time(f.sec, f.nanosec), f.frame_id),
+            angle_min=a_min,
+            angle_max=a_max,
+            angle_increment=a_inc,
+            time_increment=t_inc,
+            scan_time=scan_time,
+            range_min=r_min,
+            range_max=r_max,
+            ranges=f.ranges,
+            intensities=f.intensities,
+        )
+
 
 @final
 @dataclass
@@ -258,6 +363,7 @@ MESSAGE_TYPES: tuple[type[IdlStruct], ...] = (
     PoseStamped,
     PoseArray,
     PoseWithCovariance,
+    PoseWithCovarianceStamped,
     Twist,
     TwistWithCovariance,
     Transform,

@@ -69,6 +69,9 @@ MAX_DOMAIN_ID = 232
 _DESERIALIZE_ERRORS = (struct.error, ValueError, IndexError, UnicodeDecodeError, TypeError, OverflowError, MemoryError)
 """What a Cyclone IDL ``deserialize`` raises on bytes that do not match the type."""
 
+STATUS_CHECK_PERIOD_S = 0.5
+"""How often (wall s) a spinning node looks for peers of another type or incompatible QoS."""
+
 T = TypeVar("T", bound=IdlStruct)
 
 _POLICY_NAMES = {
@@ -126,11 +129,25 @@ def apply_dds_config(config: NodeConfig, environ: MutableMapping[str, str] = os.
 
 @dataclass
 class TopicStats:
-    """Counts of one subscription: samples delivered, undecodable, and rejected by the callback."""
+    """Counts of one subscription: samples delivered, undecodable, and rejected by the callback.
+
+    ``take_s`` and ``callback_s``: wall time (s) spent taking and deserialising its
+    samples, and in its callback, summed over the samples received.
+    """
 
     received: int = 0
     malformed: int = 0
     rejected: int = 0
+    take_s: float = 0.0
+    callback_s: float = 0.0
+
+    def mean_us(self) -> dict[str, float | None]:
+        """Mean take (deserialisation) and callback time per received sample (us)."""
+        n = self.received
+        return {
+            "take_us": round(self.take_s / n * 1e6, 1) if n else None,
+            "callback_us": round(self.callback_s / n * 1e6, 1) if n else None,
+        }
 
 
 class _Throttle:
@@ -178,9 +195,7 @@ class Publisher(Generic[T]):
             self._writer.write(msg, timestamp=max(0, source_ns))
         if self._recorder is not None:
             stamp = time.time_ns() if record_ns is None else record_ns
-            self._recorder.write_cdr(
-                self.topic, self.ros_type, stamp, msg.serialize(), latched=self.profile is QosProfile.LATCHED
-            )
+            self._recorder.write_cdr(self.topic, self.ros_type, stamp, msg.serialize(), self.profile)
 
     @property
     def matched_subscriptions(self) -> int:
@@ -298,16 +313,18 @@ class Node:
         delivered = 0
         for sub in self._subscriptions:
             delivered += self._drain(sub, max_per_topic)
-        self._check_publications()
         now = time.monotonic()
-        if now - self._last_status_check > 1.0:
+        if now - self._last_status_check > STATUS_CHECK_PERIOD_S:
+            # Discovery and QoS events are rare: checked once a period, off the per-sample path.
             self._last_status_check = now
+            self._check_publications()
             self._check_qos()
         return delivered
 
     def _drain(self, sub: Subscription, limit: int) -> int:
         delivered = 0
         for _ in range(limit):
+            t0 = time.perf_counter()
             try:
                 samples = sub.reader.take(N=1, condition=sub.condition)
             except _DESERIALIZE_ERRORS as exc:
@@ -328,11 +345,11 @@ class Node:
             msg = samples[0]
             if not getattr(msg.sample_info, "valid_data", True):
                 continue
+            t1 = time.perf_counter()
             sub.stats.received += 1
+            sub.stats.take_s += t1 - t0
             if sub.record and self.recorder is not None:
-                self.recorder.write_cdr(
-                    sub.topic, sub.ros_type, time.time_ns(), msg.serialize(), latched=sub.profile is QosProfile.LATCHED
-                )
+                self.recorder.write_cdr(sub.topic, sub.ros_type, time.time_ns(), msg.serialize(), sub.profile)
             try:
                 sub.callback(msg)
             except ValueError as exc:
@@ -347,6 +364,8 @@ class Node:
                     sub.stats.rejected,
                 )
                 continue
+            finally:
+                sub.stats.callback_s += time.perf_counter() - t1
             delivered += 1
         return delivered
 

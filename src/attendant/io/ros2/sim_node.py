@@ -8,7 +8,8 @@ topic                        type                        QoS          content
 ===========================  ==========================  ===========  =========================================
 ``scan/<scanner>``           sensor_msgs/LaserScan       sensor data  one per scanner, ``frame_id`` = scanner
 ``odom``                     nav_msgs/Odometry           sensor data  ``odom`` -> ``base_link`` (noisy)
-``tf``                       tf2_msgs/TFMessage          tf           ``odom`` -> ``base_link``; ``map`` -> ``odom`` (true)
+``tf``                       tf2_msgs/TFMessage          tf           ``odom`` -> ``base_link``; ``map`` -> ``odom`` (true;
+                                                                      off with ``map_tf=False``)
 ``tf_static``                tf2_msgs/TFMessage          latched      ``base_link`` -> each scanner (z = height)
 ``map``                      nav_msgs/OccupancyGrid      latched      the scenario's map, once
 ``ground_truth/people``      geometry_msgs/PoseArray     default      every person's true pose (``map``)
@@ -30,6 +31,7 @@ import logging
 import math
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -58,6 +60,8 @@ class SimNodeConfig:
             its command (a stack's first step may be slow).
         duration_s: simulated time to run (s); None: the scenario's duration.
         scan_topic_prefix: scans go to ``<prefix>/<scanner name>``.
+        map_tf: publish the true ``map`` -> ``odom`` on ``tf`` (leave it off when the
+            attendant's localiser publishes it: a transform has one owner).
     """
 
     rate_factor: float = 1.0
@@ -75,6 +79,7 @@ class SimNodeConfig:
     base_frame: str = "base_link"
     odom_frame: str = "odom"
     map_frame: str = "map"
+    map_tf: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.rate_factor) and self.rate_factor > 0):
@@ -95,6 +100,7 @@ class SimRunSummary:
     source timestamp, which the attendant sets to the frame's stamp), the wall time (ms)
     from handing the frame's first scan to DDS to receiving the command. ``late_commands``: in
     lockstep, answers to an earlier frame that arrived after the step went on without them.
+    ``scan_publish_ms``: per frame, the wall time (ms) to build and write its scans (part of the latency).
     """
 
     steps: int = 0
@@ -104,6 +110,7 @@ class SimRunSummary:
     stale_steps: int = 0
     late_commands: int = 0
     latencies_ms: list[float] = field(default_factory=list)
+    scan_publish_ms: list[float] = field(default_factory=list)
     final_truth: GroundTruth | None = None
     min_target_distance_m: float = math.inf
 
@@ -120,6 +127,9 @@ class SimRunSummary:
             "frames_answered": len(lat),
             "scan_to_cmd_latency_median_ms": round(statistics.median(lat), 3) if lat else None,
             "scan_to_cmd_latency_p95_ms": round(lat[int(0.95 * (len(lat) - 1))], 3) if lat else None,
+            "sim_scan_publish_median_ms": (
+                round(statistics.median(self.scan_publish_ms), 3) if self.scan_publish_ms else None
+            ),
         }
         if self.final_truth is not None:
             robot, target = self.final_truth.robot, self.final_truth.target
@@ -202,19 +212,13 @@ class SimNode:
         f, c, t = self.family, self.config, obs.stamp_s
         ns = _ns(t)
         odom = obs.odometry
-        map_to_odom = truth.robot.compose(odom.pose.inverse())
+        transforms = [cv.FrameTransform(t, c.odom_frame, c.base_frame, odom.pose)]
+        if c.map_tf:
+            map_to_odom = truth.robot.compose(odom.pose.inverse())
+            transforms.append(cv.FrameTransform(t, c.map_frame, c.odom_frame, map_to_odom))
         self._clock_pub.publish(cv.clock_to_ros(t, f), ns)
         self._odom_pub.publish(cv.odometry_to_ros(odom, f, c.odom_frame, c.base_frame), ns)
-        self._tf_pub.publish(
-            cv.tf_message_to_ros(
-                [
-                    cv.FrameTransform(t, c.odom_frame, c.base_frame, odom.pose),
-                    cv.FrameTransform(t, c.map_frame, c.odom_frame, map_to_odom),
-                ],
-                f,
-            ),
-            ns,
-        )
+        self._tf_pub.publish(cv.tf_message_to_ros(transforms, f), ns)
         self._people_pub.publish(cv.poses_to_ros([p.pose for p in truth.people], t, c.map_frame, f), ns)
         self._target_pub.publish(cv.pose_stamped_to_ros(truth.target.pose, t, c.map_frame, f), ns)
         self._robot_pub.publish(cv.pose_stamped_to_ros(truth.robot, t, c.map_frame, f), ns)
@@ -223,6 +227,7 @@ class SimNode:
         sent = time.monotonic()
         for scan in obs.scans:
             self._scan_pubs[scan.frame_id].publish(cv.laser_scan_to_ros(scan, f, self.env.dt_s), ns)
+        self.summary.scan_publish_ms.append((time.monotonic() - sent) * 1e3)
         self.frames_sent_s[ns] = sent
         self._answered = False
 
@@ -244,8 +249,12 @@ class SimNode:
             self.node.spin_once(0.05)
         return False
 
-    def run(self, seed: int) -> SimRunSummary:
-        """Run one episode; returns its summary (also in :attr:`summary`)."""
+    def run(self, seed: int, observer: Callable[[GroundTruth], bool] | None = None) -> SimRunSummary:
+        """Run one episode; returns its summary (also in :attr:`summary`).
+
+        ``observer`` sees the ground truth after every step; the episode ends early when
+        it returns True.
+        """
         c = self.config
         duration = c.duration_s if c.duration_s is not None else self.scenario.duration_s
         steps = round(duration / self.env.dt_s)
@@ -274,6 +283,8 @@ class SimNode:
                     self.node.spin_once(remaining)
             obs, truth = self.env.step(self._command())
             self.summary.steps = k + 1
+            if observer is not None and observer(truth):
+                break
         self.summary.sim_time_s = obs.stamp_s
         self.summary.wall_time_s = time.monotonic() - start
         self.summary.final_truth = truth

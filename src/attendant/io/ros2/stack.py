@@ -4,7 +4,9 @@ The node owns no algorithm. Once per sensor frame it hands the scans, the latest
 odometry and the frame's stamp to a :class:`Stack` and publishes what comes back. A
 stack is built by a :class:`StackFactory` once the map has arrived, named on the
 command line as ``module:callable`` (default :data:`DEFAULT_STACK`, the closed-loop
-pipeline of :mod:`attendant.system`).
+pipeline of :mod:`attendant.system`). A stack that localises itself may also be
+:class:`Localizing`: the node then hands it the initial pose (``--initial-pose``,
+``/initialpose``) and publishes its pose estimate and the ``map`` -> ``odom`` transform.
 """
 
 from __future__ import annotations
@@ -13,10 +15,10 @@ import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 from attendant.errors import AttendantError
-from attendant.types import HumanState, LaserScan, Odometry, Pose2D, Track, Twist2D
+from attendant.types import FloatArray, HumanState, LaserScan, Odometry, Pose2D, Track, Twist2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
 
@@ -34,6 +36,7 @@ class StackOutput:
         target_state: the target's recognised state (None before the target is known).
         goal: the pose the robot is heading for, in ``frame_id`` (None: holding).
         frame_id: frame of ``tracks`` and ``goal`` (``map`` once localised).
+        robot_pose: the robot's pose estimate in ``frame_id`` (None: not localised).
     """
 
     cmd: Twist2D
@@ -41,6 +44,7 @@ class StackOutput:
     target_state: HumanState | None = None
     goal: Pose2D | None = None
     frame_id: str = "map"
+    robot_pose: Pose2D | None = None
 
 
 class Stack(Protocol):
@@ -58,6 +62,23 @@ class Stack(Protocol):
         Returns:
             The command and what the stack believes; it must not raise on sensor faults.
         """
+        ...
+
+
+@runtime_checkable
+class Localizing(Protocol):
+    """A stack with its own localiser: it takes an initial pose and reports its uncertainty."""
+
+    def relocalize(self, pose: Pose2D, std_xy_m: float | None, std_yaw_rad: float | None) -> None:
+        """Restart localisation around ``pose`` (map frame); spreads (m, rad), None: the localiser's defaults.
+
+        Raises:
+            ValueError: the stack cannot take a pose (it is logged, the node goes on).
+        """
+        ...
+
+    def pose_covariance(self) -> FloatArray | None:
+        """``(3, 3)`` covariance of the last pose estimate over ``[x_m, y_m, yaw_rad]`` (None: none yet)."""
         ...
 
 
