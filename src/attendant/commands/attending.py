@@ -87,7 +87,9 @@ def _add_demo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("report/demo"), help="report folder (default report/demo)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the simulated people (default 0)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
-    parser.add_argument("--record", action="store_true", help="also record each trial as MCAP in OUT/recordings")
+    parser.add_argument(
+        "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
+    )
 
 
 def _run_demo(args: argparse.Namespace) -> int:

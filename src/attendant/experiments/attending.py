@@ -72,7 +72,7 @@ def _jobs(paths: Sequence[Path], cfg: ExperimentConfig, record_dir: Path | None)
         for subject in make_subjects(base, cfg.subjects, cfg.seed * 1000 + k, cfg.subject):
             for adaptive in (True, False):
                 cond = "with" if adaptive else "without"
-                rec = None if record_dir is None else record_dir / f"{base.name}_s{subject.index:02d}_{cond}.mcap"
+                rec = None if record_dir is None else record_dir / f"{base.name}_s{subject.index:02d}_{cond}"
                 jobs.append(_Job(str(path), subject.index, subject.seed, adaptive, subject.scenario, rec))
     return jobs
 

@@ -151,7 +151,7 @@ def run_trial(
 ) -> TrialResult:
     """Run one trial; never raises for what happens inside the loop (it is the outcome).
 
-    With ``record``, the trial is also written as an MCAP recording (scans, odometry, the
+    With ``record``, the trial is also written as a rosbag2 folder in MCAP (scans, odometry, the
     map, and the attendant's commands, people, state and goals on the ROS 2 nodes' topics).
     """
     cfg = cfg or TrialConfig()

@@ -99,7 +99,14 @@ class CycleReport:
 
     def to_stack_output(self) -> StackOutput:
         """The part a ROS 2 node publishes."""
-        return StackOutput(cmd=self.cmd, tracks=self.tracks, target_state=self.state, goal=self.goal, frame_id="map")
+        return StackOutput(
+            cmd=self.cmd,
+            tracks=self.tracks,
+            target_state=self.state,
+            goal=self.goal,
+            frame_id="map",
+            robot_pose=self.robot_pose,
+        )
 
 
 @dataclass(frozen=True, eq=False)
