@@ -85,3 +85,14 @@ def test_a_seat_the_robot_cannot_reach_gives_a_defined_outcome(tmp_path: Path) -
     assert float(result.log.robot_xy_m[:, 1].max()) < 3.5  # it stayed in the corridor
     # the waiting position, if any, is one the robot can reach: in the corridor, by the door
     assert result.waiting_xy_m is None or result.waiting_xy_m[1] < 3.5
+
+
+def test_steady_follow_distance_leaves_out_the_start() -> None:
+    import math
+
+    from attendant.experiments.trial import _steady_median
+
+    stamps = [10.0, 11.0, 12.0, 13.0, 14.0, 15.0]
+    distances = [1.0, 2.5, 2.0, 1.1, 1.0, 0.9]  # the robot falls behind as the person sets off
+    assert _steady_median(stamps, distances, 3.0) == 1.0  # from t = 13 s on
+    assert math.isnan(_steady_median(stamps, distances, 9.0)) and math.isnan(_steady_median([], [], 3.0))

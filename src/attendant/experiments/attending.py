@@ -152,6 +152,7 @@ def summarise(results: Sequence[TrialResult], wall_s: float) -> dict[str, Any]:
         "trials": len(results),
         "outcomes": outcomes,
         "follow_distance_m_median": _median([r.follow_distance_m for r in results]),
+        "follow_distance_steady_m_median": _median([r.follow_distance_steady_m for r in results]),
         "recognition_latency_s_median": _median(latencies),
         "recognition_latency_from_seated_s_median": _median(from_seated),
         "settle_time_s_median_with": _median(settle),

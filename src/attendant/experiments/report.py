@@ -90,7 +90,8 @@ def write_report(
     lines += [
         f"- trials: {summary['trials']}; collisions: {summary['collisions']}",
         f"- outcomes: {json.dumps(summary['outcomes'])}",
-        f"- median follow distance while the target walked: {_fmt(summary['follow_distance_m_median'])} m",
+        f"- median follow distance while the target walked: {_fmt(summary['follow_distance_m_median'])} m "
+        f"({_fmt(summary['follow_distance_steady_m_median'])} m from 3 s after they set off)",
         f"- median recognition latency: {_fmt(summary['recognition_latency_s_median'])} s after the target arrived at the "
         f"seat, {_fmt(summary['recognition_latency_from_seated_s_median'])} s relative to the hips reaching it",
         f"- median settle time after the target sat (with adaptation): {_fmt(summary['settle_time_s_median_with'])} s",

@@ -43,15 +43,25 @@ OUTCOMES = {
 
 @dataclass(frozen=True)
 class TrialConfig:
-    """How a trial runs (s)."""
+    """How a trial runs.
+
+    Attributes:
+        after_seated_s: the trial ends this long after the target sat down (s).
+        steady_after_s: the steady follow distance counts from this long after the target
+            set off (s).
+        metrics, attendant: the measures' and the attendant's configuration.
+    """
 
     after_seated_s: float = 12.0
+    steady_after_s: float = 3.0
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     attendant: AttendantConfig = field(default_factory=AttendantConfig)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.after_seated_s) and self.after_seated_s > 0):
-            raise ValueError(f"after_seated_s must be positive, got {self.after_seated_s}")
+        for name in ("after_seated_s", "steady_after_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,6 +84,8 @@ class TrialResult:
             lowering themselves (truth), None if they never sat.
         recognised_at_s: when the attendant entered Sitting, None if never.
         follow_distance_m: median robot-target distance while the target walked.
+        follow_distance_steady_m: the same once the target had walked for
+            ``TrialConfig.steady_after_s`` (the robot set off and caught up).
         cycle_ms: ``(T,)`` wall time of each attendant cycle (ms).
         sim_s / wall_s: simulated and wall-clock duration (s).
     """
@@ -93,6 +105,7 @@ class TrialResult:
     arrived_at_s: float | None
     recognised_at_s: float | None
     follow_distance_m: float
+    follow_distance_steady_m: float
     cycle_ms: FloatArray
     sim_s: float
     wall_s: float
@@ -117,6 +130,9 @@ class TrialResult:
                 None if self.sat_at_s is None or self.recognised_at_s is None else self.recognised_at_s - self.sat_at_s
             ),
             "follow_distance_m": None if not math.isfinite(self.follow_distance_m) else self.follow_distance_m,
+            "follow_distance_steady_m": (
+                None if not math.isfinite(self.follow_distance_steady_m) else self.follow_distance_steady_m
+            ),
             "cycle_ms_median": float(np.median(self.cycle_ms)) if self.cycle_ms.size else None,
             "sim_s": self.sim_s,
             "wall_s": self.wall_s,
@@ -133,6 +149,15 @@ def _open_recording(path: Path, scenario: Scenario) -> RunRecorder:
     recorder = RunRecorder(McapRecorder.open(path))
     recorder.map(scenario.grid)
     return recorder
+
+
+def _steady_median(stamps_s: list[float], distances_m: list[float], after_s: float) -> float:
+    """Median of the distances from ``after_s`` after the first walking frame on (NaN if none)."""
+    if not stamps_s:
+        return math.nan
+    t = np.asarray(stamps_s)
+    late = np.asarray(distances_m)[t >= t[0] + after_s]
+    return float(np.median(late)) if late.size else math.nan
 
 
 def sim_config_for(attendant: AttendantConfig) -> SimConfig:
@@ -168,6 +193,7 @@ def run_trial(
     states: list[HumanState] = []
     cycle_ms: list[float] = []
     walking_d: list[float] = []
+    walking_t: list[float] = []
     sat_at: float | None = None
     arrived_at: float | None = None
     recognised_at: float | None = None
@@ -204,6 +230,7 @@ def run_trial(
                 waiting_scene = (seated_pose(report.target, scenario.seats), others, report.robot_pose)
         if truth.target.state is HumanState.WALKING:
             walking_d.append(math.dist((truth.robot.x_m, truth.robot.y_m), (float(txy[0]), float(txy[1]))))
+            walking_t.append(truth.stamp_s)
         if sat_at is None and truth.target.state is HumanState.WALKING:
             arrived_at = truth.stamp_s  # the last walking frame before the seat: arrival
         if sat_at is None and truth.target.state is HumanState.SITTING:
@@ -258,6 +285,7 @@ def run_trial(
         arrived_at_s=arrived_at if sat_at is not None else None,
         recognised_at_s=recognised_at,
         follow_distance_m=float(np.median(walking_d)) if walking_d else math.nan,
+        follow_distance_steady_m=_steady_median(walking_t, walking_d, cfg.steady_after_s),
         cycle_ms=np.asarray(cycle_ms, dtype=np.float64),
         sim_s=float(log.stamps_s[-1]) if log.stamps_s.size else 0.0,
         wall_s=wall,
