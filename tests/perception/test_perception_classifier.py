@@ -43,17 +43,28 @@ def test_svm_decision_by_hand_equals_scikit_learn() -> None:
     assert np.mean((p[:, 1] >= 0.5) == (y == 1)) > 0.9
 
 
-def test_boosted_trees_by_hand_equal_scikit_learn() -> None:
+@pytest.mark.parametrize("depth", [1, 2, 3])
+def test_boosted_trees_by_hand_equal_scikit_learn(depth: int) -> None:
     from sklearn.ensemble import GradientBoostingClassifier
 
     x, y = toy_data()
-    clf = TreeEnsembleLegClassifier(NAMES, NAMES, trees=40).fit(x, y)
+    # Columns in another order than the model's features: the evaluation picks them by name.
+    clf = TreeEnsembleLegClassifier(("c", "a", "b"), NAMES, trees=40, depth=depth).fit(x, y)
     pos = y.sum()
     w = np.where(y == 1, len(y) / (2.0 * pos), len(y) / (2.0 * (len(y) - pos)))
-    ref = GradientBoostingClassifier(n_estimators=40, max_depth=3, learning_rate=0.1, subsample=0.8, random_state=0)
-    ref.fit(x, y, sample_weight=w)
-    np.testing.assert_allclose(clf.decision_function(x), ref.decision_function(x), atol=1e-9)
-    assert np.mean((clf.leg_probability(x) >= 0.5) == (y == 1)) > 0.9
+    ref = GradientBoostingClassifier(n_estimators=40, max_depth=depth, learning_rate=0.1, subsample=0.8, random_state=0)
+    ref.fit(x[:, [2, 0, 1]], y, sample_weight=w)
+    # Also on points off the training data (other leaves, ties at thresholds excluded by noise).
+    probe = np.concatenate([x, toy_data(100, seed=5)[0]])
+    np.testing.assert_allclose(clf.decision_function(probe), ref.decision_function(probe[:, [2, 0, 1]]), atol=1e-9)
+    if depth == 3:
+        assert np.mean((clf.leg_probability(x) >= 0.5) == (y == 1)) > 0.9
+
+
+def test_boosted_trees_deeper_than_the_tables_are_refused() -> None:
+    x, y = toy_data()
+    with pytest.raises(ValueError, match="deeper than 3"):
+        TreeEnsembleLegClassifier(NAMES, NAMES, trees=3, depth=4).fit(x, y)
 
 
 @pytest.mark.parametrize("kind", [RbfSvmLegClassifier, TreeEnsembleLegClassifier])

@@ -89,9 +89,10 @@ def test_eval_detection_on_held_out_real_data(capsys: pytest.CaptureFixture[str]
     result = json.loads(capsys.readouterr().out)
     assert set(result) >= {"precision", "recall", "f1", "clusters"}
     assert result["clusters"] > 3000
-    # Floors below the shipped model's measured figures on this held-out data (see docs/perception.md).
-    assert result["recall"] > 0.40
-    assert result["f1"] > 0.45
+    # Floors below the shipped model's measured figures on this held-out data (recall 0.76,
+    # F1 0.74; the previous 17-feature model: recall 0.55, F1 0.63).
+    assert result["recall"] > 0.70
+    assert result["f1"] > 0.68
 
 
 def test_bench_perception_prints_json(capsys: pytest.CaptureFixture[str]) -> None:
@@ -100,3 +101,10 @@ def test_bench_perception_prints_json(capsys: pytest.CaptureFixture[str]) -> Non
     assert result["beams"] == 1081
     assert result["perception_ms_median"] > 0.0
     assert result["legs"] >= 2
+
+
+def test_leave_one_bag_out_needs_two_bags(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = legs_scan_bag(tmp_path / "legs.bag", 1)
+    assert main(["eval", "detection-lobo", "--positive", str(bag), "--negative", str(bag), "--sim-scans", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "two positive bags" in err and "Traceback" not in err

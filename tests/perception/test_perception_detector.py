@@ -139,6 +139,26 @@ def test_config_validation() -> None:
     with pytest.raises(ValueError):
         LegDetectorConfig(threshold=1.5)
     with pytest.raises(ValueError):
+        LegDetectorConfig(split_width_m=0.0)
+    with pytest.raises(ValueError):
         PeopleDetectorConfig(pair_distance_m=0.05)
     with pytest.raises(ValueError):
         TorsoModelConfig(half_width_m=0.0)
+
+
+def test_two_legs_in_one_cluster_give_two_legs() -> None:
+    a0, inc, angles = utm_angles()
+    legs = [(2.0, 0.075, 0.06), (2.0, -0.075, 0.06)]  # 3 cm apart: one cluster, 0.27 m wide
+    scan = LaserScan(0.0, "front_shin", a0, inc, 0.1, 30.0, ray_cast(angles, legs), Pose2D(0.0, 0.0, 0.0), 0.3)
+    whole = LegDetector(EveryCandidate(), LegDetectorConfig(split_width_m=math.inf)).detect(scan)
+    assert len(whole) == 1 and whole[0].y_m == pytest.approx(0.0, abs=0.01)
+    split = LegDetector(EveryCandidate(), LegDetectorConfig(split_width_m=0.25)).detect(scan)
+    assert len(split) == 2 and all(d.score == pytest.approx(0.9) for d in split)
+    # Each half is one leg's visible arc: its centroid 2 R / pi in front of the leg's centre.
+    got = sorted((d.y_m, d.x_m) for d in split)
+    for (y, x), (lx, ly, r) in zip(got, sorted(legs, key=lambda leg: leg[1]), strict=True):
+        assert y == pytest.approx(ly, abs=0.02)
+        assert x == pytest.approx(lx - 2 * r / math.pi, abs=0.02)
+    # A single leg is never split.
+    one = LaserScan(0.0, "s", a0, inc, 0.1, 30.0, ray_cast(angles, legs[:1]), Pose2D(0.0, 0.0, 0.0), 0.3)
+    assert len(LegDetector(EveryCandidate()).detect(one)) == 1

@@ -10,6 +10,8 @@ import pytest
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig, candidate_clusters, cluster_features
 from attendant.perception.segmentation import Segmentation
 
+STEP_RAD = math.radians(0.25)
+
 
 def segmentation_of(clusters: list[np.ndarray]) -> Segmentation:
     pts = np.concatenate(clusters)
@@ -17,7 +19,7 @@ def segmentation_of(clusters: list[np.ndarray]) -> Segmentation:
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     r = np.hypot(pts[:, 0], pts[:, 1])
     far = np.full(len(clusters), 10.0)
-    return Segmentation(pts, r, np.arange(pts.shape[0]), starts, counts, far, far)
+    return Segmentation(pts, r, np.arange(pts.shape[0]), starts, counts, far, far, STEP_RAD)
 
 
 def feature(values: np.ndarray, name: str) -> np.ndarray:
@@ -66,7 +68,9 @@ def test_features_are_computed_per_cluster_independently() -> None:
     alone = cluster_features(segmentation_of([line]), np.array([0])).values
     cols = [i for i, n in enumerate(FEATURE_NAMES) if n != "neighbour_distance_m"]
     np.testing.assert_allclose(both[1, cols], alone[0, cols], atol=1e-12)
-    shape = [i for i, n in enumerate(FEATURE_NAMES) if n not in ("neighbour_distance_m", "distance_m")]
+    # Features of the position or of the view (range, line of sight) differ between the two arcs.
+    view = ("neighbour_distance_m", "distance_m", "beam_arc_m", "spacing_ratio", "regularity_ratio")
+    shape = [i for i, n in enumerate(FEATURE_NAMES) if n not in (*view, "centre_behind_ratio")]
     np.testing.assert_allclose(both[0, shape], both[2, shape], rtol=1e-6, atol=1e-6)
     assert feature(both, "neighbour_distance_m")[0] == pytest.approx(0.5, abs=1e-9)
 
@@ -83,3 +87,44 @@ def test_degenerate_clusters_have_finite_features() -> None:
     same = np.tile([[1.0, 1.0]], (4, 1))  # four identical points
     v = cluster_features(segmentation_of([same]), np.array([0])).values
     assert np.all(np.isfinite(v))
+
+
+def test_range_normalised_features_do_not_change_with_range() -> None:
+    """The same leg resampled by the beams at 1 m and at 3 m: beam arc and spacing ratio agree."""
+    radius = 0.06
+
+    def sampled_leg(range_m: float) -> np.ndarray:
+        # Beams every STEP_RAD hitting a circle of ``radius`` centred at (range_m, 0).
+        half = math.asin(radius / range_m)
+        angles = np.arange(-half + 1e-9, half, STEP_RAD)
+        b = range_m * np.cos(angles)
+        r = b - np.sqrt(radius * radius - (range_m * np.sin(angles)) ** 2)
+        return np.stack([r * np.cos(angles), r * np.sin(angles)], axis=1)
+
+    near, far = sampled_leg(1.0), sampled_leg(3.0)
+    v = cluster_features(segmentation_of([near, far]), np.array([0, 1])).values
+    assert feature(v, "points")[0] > 2.5 * feature(v, "points")[1]
+    assert feature(v, "beam_arc_m")[0] == pytest.approx(feature(v, "beam_arc_m")[1], rel=0.12)
+    assert feature(v, "spacing_ratio")[0] == pytest.approx(feature(v, "spacing_ratio")[1], rel=0.12)
+    # An arc bulging towards the scanner: the circle's centre is behind the points.
+    # (The centroid of a half circle lies 2/pi of the radius from the centre; beams
+    # sample the middle more densely, so a bit more.)
+    assert 0.64 < feature(v, "centre_behind_ratio")[0] < 0.85
+    hollow = near * np.array([-1.0, 1.0]) + np.array([2.0, 0.0])  # the far side of the circle
+    h = cluster_features(segmentation_of([hollow]), np.array([0])).values
+    assert feature(h, "centre_behind_ratio")[0] == pytest.approx(-feature(v, "centre_behind_ratio")[0], abs=0.05)
+
+
+def test_features_not_needed_are_skipped_and_the_rest_unchanged() -> None:
+    theta = np.linspace(math.pi / 2, 3 * math.pi / 2, 9)
+    arc = np.stack([2.0 + 0.06 * np.cos(theta), 0.06 * np.sin(theta)], axis=1)
+    seg = segmentation_of([arc, arc + np.array([0.0, 0.3])])
+    full = cluster_features(seg, np.array([0, 1])).values
+    some = cluster_features(seg, np.array([0, 1]), needed=("width_m", "radius_m")).values
+    lazy = ("mean_curvature_1pm", "mean_angular_difference_rad", "inscribed_angle_mean_rad", "inscribed_angle_std_rad")
+    turning = [FEATURE_NAMES.index(n) for n in lazy]
+    rest = [i for i in range(len(FEATURE_NAMES)) if i not in turning]
+    assert np.isnan(some[:, turning]).all()
+    np.testing.assert_array_equal(some[:, rest], full[:, rest])
+    with_lazy = cluster_features(seg, np.array([0, 1]), needed=("mean_curvature_1pm", "inscribed_angle_std_rad")).values
+    np.testing.assert_array_equal(with_lazy, full)

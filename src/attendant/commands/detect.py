@@ -127,7 +127,7 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
         "--sim-scans", type=int, default=2000, help="simulated shin scans to add (default 2000; 0: none)"
     )
     parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
-    parser.add_argument("--features", help="comma-separated feature names (default: all)")
+    parser.add_argument("--features", help="comma-separated feature names (default: all but the range-dependent ones)")
     parser.add_argument(
         "--positive",
         nargs="+",
@@ -153,6 +153,7 @@ def _run_train(args: argparse.Namespace) -> int:
     from attendant.perception.detector import default_model_path
     from attendant.perception.features import FEATURE_NAMES
     from attendant.perception.training import (
+        DEFAULT_FEATURES,
         ClassifierChoice,
         SimDataConfig,
         TrainingConfig,
@@ -170,7 +171,7 @@ def _run_train(args: argparse.Namespace) -> int:
             negative = [f"{root / 'negative_2.bag'}@0:0.7"]
     else:
         positive, negative = [], []
-    features = tuple(args.features.split(",")) if args.features else FEATURE_NAMES
+    features = tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
     if args.sim_scans < 0:
         raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
     try:
@@ -209,6 +210,69 @@ def _run_train(args: argparse.Namespace) -> int:
         **result.counts,
     }
     _emit(summary, args.json)
+    return 0
+
+
+def _add_lobo(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--positive", nargs="+", metavar="BAG", help="labelled bags (default: leg_tracker positive_1-4)"
+    )
+    parser.add_argument("--negative", metavar="BAG", help="bag without people (default: leg_tracker negative_2)")
+    parser.add_argument(
+        "--train-fraction", type=float, default=0.7, help="first part of the negative bag to train on (default 0.7)"
+    )
+    parser.add_argument("--sim-scans", type=int, default=2000, help="simulated shin scans to add (default 2000)")
+    parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
+    parser.add_argument("--features", help="comma-separated feature names (default: the default model's)")
+    parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _run_lobo(args: argparse.Namespace) -> int:
+    from attendant.perception.evaluation import scores_from_counts
+    from attendant.perception.training import (
+        DEFAULT_FEATURES,
+        ClassifierChoice,
+        SimDataConfig,
+        TrainingConfig,
+        data_root,
+        leave_one_bag_out,
+    )
+
+    root = Path(data_root()) / _LEG_TRACKER
+    positive = args.positive or [str(root / f"positive_{i}_extracted.bag") for i in (1, 2, 3, 4)]
+    negative = args.negative or str(root / "negative_2.bag")
+    if args.sim_scans < 0:
+        raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
+    try:
+        config = TrainingConfig(
+            sim=SimDataConfig(scans=args.sim_scans, seed=args.seed),
+            choice=ClassifierChoice(
+                args.classifier, tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
+            ),
+            negative_ratio=args.negative_ratio,
+            seed=args.seed,
+        )
+        print(f"leave-one-bag-out over {len(positive)} bags ...", file=sys.stderr)
+        folds = leave_one_bag_out(_parts(positive), _parts([negative])[0], args.train_fraction, config)
+    except ValueError as exc:
+        raise AttendantError(str(exc)) from None
+    result: dict[str, Any] = {
+        "folds": [
+            {"held_out": f.held_out, "threshold": f.threshold, **f.scores.as_dict(), "f1_all_clusters": f.scores_all.f1}
+            for f in folds
+        ],
+        "f1_mean": sum(f.scores.f1 for f in folds) / len(folds),
+        "f1_pooled": scores_from_counts([f.scores for f in folds]).f1,
+        "f1_all_clusters_mean": sum(f.scores_all.f1 for f in folds) / len(folds),
+    }
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for f in result["folds"]:
+            print(f"{f['held_out']}: precision {f['precision']:.3f} recall {f['recall']:.3f} f1 {f['f1']:.3f}")
+        print(f"f1_mean: {result['f1_mean']:.4f}  f1_pooled: {result['f1_pooled']:.4f}")
     return 0
 
 
@@ -271,6 +335,12 @@ COMMANDS = [
         help="cluster-level precision, recall and F1 of the leg classifier on labelled bags",
         add_arguments=_add_eval,
         run=_run_eval,
+    ),
+    Command(
+        path=("eval", "detection-lobo"),
+        help="leave-one-bag-out F1 of the leg classifier over the labelled bags (trains one model per fold)",
+        add_arguments=_add_lobo,
+        run=_run_lobo,
     ),
     Command(
         path=("train", "detector"),

@@ -57,7 +57,7 @@ def time_perception(detector: LegDetector, scan: LaserScan, repeats: int) -> Per
         seg = segment_scan(scan, cfg.segmentation)
         t1 = time.perf_counter()
         index = candidate_clusters(seg, cfg.candidates)
-        feats = cluster_features(seg, index)
+        feats = cluster_features(seg, index, detector.classifier.feature_names_)
         t2 = time.perf_counter()
         detector.classifier.leg_probability(feats.values)
         t3 = time.perf_counter()

@@ -9,8 +9,9 @@ Two learners, both scikit-learn style (``fit`` sets attributes ending in ``_``;
   and mapped to a probability by a sigmoid ``1 / (1 + exp(A f + B))`` fitted (Platt) on
   cross-validated decision values.
 - :class:`TreeEnsembleLegClassifier`: gradient-boosted regression trees (scikit-learn
-  ``GradientBoostingClassifier``), flattened into node arrays and evaluated for all
-  trees and samples at once; its log-odds are likewise recalibrated by a sigmoid.
+  ``GradientBoostingClassifier``, depth <= 3), held as complete heap-order trees and
+  evaluated for all trees and samples at once through tables indexed by each tree's
+  split outcomes; its log-odds are likewise recalibrated by a sigmoid.
 
 Models are saved as ``.npz`` archives of plain arrays plus a JSON header (format
 name and version, feature names, classifier kind); loading never unpickles.
@@ -23,7 +24,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +34,8 @@ from attendant.types import FloatArray
 
 MODEL_FORMAT = "attendant-leg-classifier"
 MODEL_VERSION = 1
+
+_MAX_TABLE_DEPTH = 3  # a tree's table has 2^(2^D - 1) entries: 128 at depth 3
 
 
 class LegClassifier(Protocol):
@@ -57,16 +60,32 @@ def _sigmoid(z: FloatArray) -> FloatArray:
     return np.asarray(0.5 * (1.0 + np.tanh(0.5 * z)), dtype=np.float64)
 
 
-def fit_platt(decision: FloatArray, labels: NDArray[np.int64]) -> tuple[float, float]:
+def fit_platt(decision: FloatArray, labels: NDArray[np.int64], negative_weight: float = 1.0) -> tuple[float, float]:
     """Platt scaling: ``(A, B)`` such that ``P(leg | f) = 1 / (1 + exp(A f + B))``.
 
-    Fitted by regularised logistic regression on decision values ``(n,)`` and 0/1 labels.
+    Fitted by regularised logistic regression on decision values ``(n,)`` and 0/1 labels;
+    each non-leg counts ``negative_weight`` times (to undo a subsampling of non-legs, so
+    that the probabilities refer to the class frequencies of the full data).
     """
     from sklearn.linear_model import LogisticRegression
 
     lr = LogisticRegression(C=1e4)
-    lr.fit(decision.reshape(-1, 1), labels)
+    lr.fit(decision.reshape(-1, 1), labels, sample_weight=np.where(labels == 1, 1.0, negative_weight))
     return -float(lr.coef_[0, 0]), -float(lr.intercept_[0])
+
+
+def calibration_splitter(n_folds: int, seed: int, folds: NDArray[np.int64] | None) -> Any:
+    """The cross-validation of a fit's held-out decision values (Platt sigmoid, threshold).
+
+    With ``folds`` ``(n,)`` (each row's fold id, e.g. one per recording) those folds are
+    used, so that near-identical consecutive scans never sit on both sides of a split;
+    without, ``n_folds`` stratified random folds.
+    """
+    from sklearn.model_selection import PredefinedSplit, StratifiedKFold
+
+    if folds is not None:
+        return PredefinedSplit(np.asarray(folds))
+    return StratifiedKFold(n_folds, shuffle=True, random_state=seed)
 
 
 def _select(features: FloatArray, columns: NDArray[np.int64]) -> FloatArray:
@@ -89,9 +108,20 @@ class RbfSvmLegClassifier:
     balanced: bool = True
     calibration_folds: int = 3
 
-    def fit(self, features: FloatArray, labels: NDArray[np.int64], seed: int = 0) -> RbfSvmLegClassifier:
-        """Fit on ``features`` ``(n, len(all_feature_names))`` and 0/1 ``labels`` ``(n,)``."""
-        from sklearn.model_selection import StratifiedKFold, cross_val_predict
+    def fit(
+        self,
+        features: FloatArray,
+        labels: NDArray[np.int64],
+        seed: int = 0,
+        folds: NDArray[np.int64] | None = None,
+        negative_weight: float = 1.0,
+    ) -> RbfSvmLegClassifier:
+        """Fit on ``features`` ``(n, len(all_feature_names))`` and 0/1 ``labels`` ``(n,)``.
+
+        ``folds`` ``(n,)``: the calibration fold of each row (see :func:`calibration_splitter`);
+        ``negative_weight``: see :func:`fit_platt`.
+        """
+        from sklearn.model_selection import cross_val_predict
         from sklearn.svm import SVC
 
         self.feature_names_ = tuple(self.feature_names)
@@ -102,10 +132,10 @@ class RbfSvmLegClassifier:
         z = (x - self.mean_) / self.scale_
         gamma = self.gamma if self.gamma is not None else 1.0 / z.shape[1]
         svc = SVC(C=self.c, kernel="rbf", gamma=gamma, class_weight="balanced" if self.balanced else None)
-        cv = StratifiedKFold(self.calibration_folds, shuffle=True, random_state=seed)
+        cv = calibration_splitter(self.calibration_folds, seed, folds)
         held_out = cross_val_predict(svc, z, labels, cv=cv, method="decision_function")
         held_out = np.asarray(held_out, dtype=np.float64)
-        self.sigmoid_a_, self.sigmoid_b_ = fit_platt(held_out, labels)
+        self.sigmoid_a_, self.sigmoid_b_ = fit_platt(held_out, labels, negative_weight)
         self.held_out_probability_ = _sigmoid(-(self.sigmoid_a_ * held_out + self.sigmoid_b_))
         svc.fit(z, labels)
         self.gamma_ = float(gamma)
@@ -196,10 +226,23 @@ class TreeEnsembleLegClassifier:
             random_state=seed,
         )
 
-    def fit(self, features: FloatArray, labels: NDArray[np.int64], seed: int = 0) -> TreeEnsembleLegClassifier:
-        """Fit on ``features`` ``(n, len(all_feature_names))`` and 0/1 ``labels`` ``(n,)``."""
-        from sklearn.model_selection import StratifiedKFold
+    def fit(
+        self,
+        features: FloatArray,
+        labels: NDArray[np.int64],
+        seed: int = 0,
+        folds: NDArray[np.int64] | None = None,
+        negative_weight: float = 1.0,
+    ) -> TreeEnsembleLegClassifier:
+        """Fit on ``features`` ``(n, len(all_feature_names))`` and 0/1 ``labels`` ``(n,)``.
 
+        ``folds`` ``(n,)``: the calibration fold of each row (see :func:`calibration_splitter`);
+        ``negative_weight``: see :func:`fit_platt`.
+        """
+        if not 1 <= self.depth <= _MAX_TABLE_DEPTH:
+            raise ValueError(
+                f"depth must be in 1..{_MAX_TABLE_DEPTH}: trees deeper than {_MAX_TABLE_DEPTH} are not supported"
+            )
         self.feature_names_ = tuple(self.feature_names)
         self.columns_ = np.array([self.all_feature_names.index(n) for n in self.feature_names_], dtype=np.int64)
         x = _select(features, self.columns_)
@@ -210,12 +253,12 @@ class TreeEnsembleLegClassifier:
                 labels == 1, labels.shape[0] / (2.0 * pos), labels.shape[0] / (2.0 * max(labels.shape[0] - pos, 1))
             )
         held_out = np.zeros(labels.shape[0])
-        cv = StratifiedKFold(self.calibration_folds, shuffle=True, random_state=seed)
+        cv = calibration_splitter(self.calibration_folds, seed, folds)
         for train, test in cv.split(x, labels):
             m = self._model(seed)
             m.fit(x[train], labels[train], sample_weight=weights[train])  # type: ignore[attr-defined]
             held_out[test] = m.decision_function(x[test])  # type: ignore[attr-defined]
-        self.sigmoid_a_, self.sigmoid_b_ = fit_platt(held_out, labels)
+        self.sigmoid_a_, self.sigmoid_b_ = fit_platt(held_out, labels, negative_weight)
         self.held_out_probability_ = _sigmoid(-(self.sigmoid_a_ * held_out + self.sigmoid_b_))
         model = self._model(seed)
         model.fit(x, labels, sample_weight=weights)  # type: ignore[attr-defined]
@@ -291,27 +334,53 @@ class TreeEnsembleLegClassifier:
         }
 
     def decision_function(self, features: FloatArray) -> FloatArray:
-        """Boosted log-odds ``(n,)`` for ``features`` ``(n, F)``."""
-        x = _select(features, self.columns_)
-        n, width = x.shape
-        # All trees and samples at once on flat node arrays: node ids are global (tree * nodes + node).
-        node = np.repeat(self._roots, n).reshape(-1, n)
-        offsets = np.arange(n) * width
-        xf = x.ravel()
-        for _ in range(self.depth_):
-            right = xf.take(offsets + self._flat_feature.take(node)) > self._flat_threshold.take(node)
-            node = self._flat_children.take(2 * node + right)
-        return np.asarray(self.init_ + self.learning_rate_ * self._flat_value.take(node).sum(axis=0))
+        """Boosted log-odds ``(n,)`` for ``features`` ``(n, len(all_feature_names))``.
+
+        Every tree is held as a complete tree of depth ``D <= 3`` in heap order (a leaf
+        above depth ``D`` is an always-left split over copies of itself). All ``T I``
+        split tests (``I = 2^D - 1`` per tree) of all samples are evaluated at once; a
+        tree's ``I`` outcomes, read as the bits of a number, index a table of the value
+        of the leaf they lead to.
+        """
+        x = np.asarray(features, dtype=np.float64)
+        n = x.shape[0]
+        t, inner = self._heap_shape
+        right = x.take(self._heap_column, axis=1) > self._heap_threshold  # (n, T I)
+        pattern = right.reshape(n, t, inner) @ self._bit_weight  # (n, T)
+        return np.asarray(self.init_ + self._leaf_table.take(pattern + self._table_offset).sum(axis=1))
 
     def _flatten_nodes(self) -> None:
-        """Flat copies of the node arrays with global node ids (children interleaved left, right)."""
-        t, nodes = self.tree_feature_.shape
-        base = (np.arange(t) * nodes)[:, None]
-        self._roots = base[:, 0]
-        self._flat_feature = self.tree_feature_.ravel()
-        self._flat_threshold = self.tree_threshold_.ravel()
-        self._flat_children = np.stack([self.tree_left_ + base, self.tree_right_ + base], axis=2).ravel()
-        self._flat_value = self.tree_value_.ravel()
+        """Complete heap-order trees and their outcome tables (see :meth:`decision_function`)."""
+        t = self.tree_feature_.shape[0]
+        depth = max(self.depth_, 1)
+        if depth > _MAX_TABLE_DEPTH:
+            raise ValueError(f"trees deeper than {_MAX_TABLE_DEPTH} are not supported")
+        inner = 2**depth - 1
+        rows = np.arange(t)[:, None]
+        feature = np.zeros((t, inner), dtype=np.int64)
+        threshold = np.full((t, inner), np.inf)
+        node = np.zeros((t, 1), dtype=np.int64)  # original node ids of one heap level
+        for d in range(depth):
+            heap = slice(2**d - 1, 2 ** (d + 1) - 1)
+            left = self.tree_left_[rows, node]
+            right = self.tree_right_[rows, node]
+            split = left != node
+            feature[:, heap] = np.where(split, self.tree_feature_[rows, node], 0)
+            threshold[:, heap] = np.where(split, self.tree_threshold_[rows, node], np.inf)
+            node = np.stack([left, right], axis=2).reshape(t, -1)
+        value = self.tree_value_[rows, node]  # (T, 2^D), leaves left to right
+        # Leaf reached by each outcome pattern: walk the heap reading bit i of the pattern.
+        patterns = np.arange(2**inner)
+        heap_node = np.zeros(patterns.shape[0], dtype=np.int64)
+        for _ in range(depth):
+            heap_node = 2 * heap_node + 1 + ((patterns >> heap_node) & 1)
+        leaf = heap_node - inner
+        self._heap_shape = (t, inner)
+        self._heap_column = self.columns_[feature].ravel()
+        self._heap_threshold = threshold.ravel()
+        self._bit_weight = (2 ** np.arange(inner)).astype(np.int64)
+        self._leaf_table = (self.learning_rate_ * value[:, leaf]).ravel()
+        self._table_offset = np.arange(t, dtype=np.int64) * 2**inner
 
     def leg_probability(self, features: FloatArray) -> FloatArray:
         """Calibrated leg probability ``(n,)``."""

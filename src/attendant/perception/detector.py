@@ -22,32 +22,78 @@ from numpy.typing import NDArray
 
 from attendant.perception.classifier import LegClassifier, load_classifier
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig, candidate_clusters, cluster_features
-from attendant.perception.segmentation import SegmentationConfig, segment_scan
+from attendant.perception.segmentation import IntArray, Segmentation, SegmentationConfig, segment_scan
 from attendant.perception.torso import TorsoModelConfig, fit_torso
 from attendant.types import Detection, DetectionKind, FloatArray, LaserScan, Pose2D
 
 DEFAULT_MODEL_NAME = "leg_detector.npz"
+_WIDTH = FEATURE_NAMES.index("width_m")
+_NO_HALVES = np.zeros((0, 2, 2))
+_NO_HALVES.flags.writeable = False
 
 
 @dataclass(frozen=True)
 class LegDetectorConfig:
-    """Segmentation, candidate filter and the leg probability threshold (``threshold`` in [0, 1])."""
+    """Segmentation, candidate filter, the leg probability threshold (``threshold`` in [0, 1]).
+
+    ``split_width_m``: a leg cluster at least this wide (first to last point) is both legs
+    of a person in one cluster (legs closer than the 0.13 m breakpoint; a single leg is
+    0.08-0.17 m wide): it is reported as two legs, the centroids of its points on either
+    side of the middle of its chord (each within a quarter of the width of the cluster's
+    centroid). ``inf`` keeps every cluster whole.
+    """
 
     segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
     candidates: CandidateConfig = field(default_factory=CandidateConfig)
     threshold: float = 0.5
+    split_width_m: float = 0.25
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.threshold <= 1.0:
             raise ValueError("threshold must be in [0, 1]")
+        if not self.split_width_m > 0.0:
+            raise ValueError("split_width_m must be > 0")
 
 
 @dataclass(frozen=True, eq=False)
 class ScoredClusters:
-    """Every candidate cluster of one scan: centroids ``(C, 2)`` (scanner frame) and leg probabilities ``(C,)``."""
+    """Every candidate cluster of one scan: centroids ``(C, 2)`` (scanner frame), leg probabilities ``(C,)``.
+
+    ``split`` ``(C,)``: the leg clusters as wide as two legs (see :class:`LegDetectorConfig`);
+    ``halves_xy_m`` ``(S, 2, 2)``: the centroids of the two halves of each of them, in order.
+    """
 
     centroids_xy_m: FloatArray
     probabilities: FloatArray
+    split: NDArray[np.bool_]
+    halves_xy_m: FloatArray
+
+
+def split_halves(seg: Segmentation, index: IntArray) -> FloatArray:
+    """Centroids ``(K, 2, 2)`` of the two halves of the clusters ``index`` ``(K,)`` of ``seg``.
+
+    A cluster's points are cut by the perpendicular bisector of its chord (first to last
+    point): a 2-means split along the cluster for two legs side by side.
+    """
+    counts = seg.counts[index]
+    starts = seg.starts[index]
+    ar = np.arange(int(counts.max()))
+    inside = ar < counts[:, None]
+    z = np.ascontiguousarray(seg.points_xy_m).view(np.complex128)[
+        np.minimum(ar, counts[:, None] - 1) + starts[:, None], 0
+    ]
+    chord = z[np.arange(index.shape[0]), counts - 1] - z[:, 0]
+    along = ((z - z[:, :1]) * chord.conj()[:, None]).real  # projection on the chord times |chord|
+    first = inside & (along < 0.5 * (chord * chord.conj()).real[:, None])
+    second = inside & ~first
+    halves = np.stack(
+        [
+            np.where(first, z, 0.0).sum(axis=1) / np.maximum(first.sum(axis=1), 1),
+            np.where(second, z, 0.0).sum(axis=1) / np.maximum(second.sum(axis=1), 1),
+        ],
+        axis=1,
+    )
+    return np.ascontiguousarray(halves).view(np.float64).reshape(index.shape[0], 2, 2)
 
 
 class LegDetector:
@@ -56,34 +102,46 @@ class LegDetector:
     def __init__(self, classifier: LegClassifier, config: LegDetectorConfig | None = None) -> None:
         self.classifier = classifier
         self.config = config or LegDetectorConfig()
+        self._needed = frozenset(classifier.feature_names_)
 
     def score_clusters(self, scan: LaserScan) -> ScoredClusters:
         """Leg probability of every candidate cluster of ``scan`` (empty for an unusable scan)."""
         seg = segment_scan(scan, self.config.segmentation)
         index = candidate_clusters(seg, self.config.candidates)
         if index.shape[0] == 0:
-            return ScoredClusters(np.zeros((0, 2)), np.zeros(0))
-        feats = cluster_features(seg, index)
+            return ScoredClusters(np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=bool), _NO_HALVES)
+        feats = cluster_features(seg, index, self._needed)
         prob = self.classifier.leg_probability(feats.values)
         # A cluster whose features are not finite (degenerate geometry) is never a leg.
         prob = np.where(np.isfinite(prob), prob, 0.0)
-        return ScoredClusters(feats.centroids_xy_m, prob)
+        split = (feats.values[:, _WIDTH] >= self.config.split_width_m) & (prob >= self.config.threshold)
+        halves = split_halves(seg, index[split]) if split.any() else _NO_HALVES
+        return ScoredClusters(feats.centroids_xy_m, prob, split, halves)
 
     def detect(self, scan: LaserScan) -> list[Detection]:
-        """Legs in ``scan``: centroids (scanner frame ``scan.frame_id``) with probability >= threshold."""
+        """Legs in ``scan`` (scanner frame ``scan.frame_id``): clusters with probability >= threshold.
+
+        A leg is the centroid of its cluster; a cluster as wide as two legs gives two
+        (the centroids of its halves, both with the cluster's probability).
+        """
         scored = self.score_clusters(scan)
-        keep = np.flatnonzero(scored.probabilities >= self.config.threshold)
-        return [
-            Detection(
-                stamp_s=scan.stamp_s,
-                frame_id=scan.frame_id,
-                x_m=float(scored.centroids_xy_m[i, 0]),
-                y_m=float(scored.centroids_xy_m[i, 1]),
-                score=float(scored.probabilities[i]),
-                kind=DetectionKind.LEG,
+        out: list[Detection] = []
+        halves = iter(scored.halves_xy_m.tolist())
+        for i in np.flatnonzero(scored.probabilities >= self.config.threshold).tolist():
+            score = float(scored.probabilities[i])
+            points = next(halves) if scored.split[i] else [scored.centroids_xy_m[i].tolist()]
+            out.extend(
+                Detection(
+                    stamp_s=scan.stamp_s,
+                    frame_id=scan.frame_id,
+                    x_m=float(x),
+                    y_m=float(y),
+                    score=score,
+                    kind=DetectionKind.LEG,
+                )
+                for x, y in points
             )
-            for i in keep
-        ]
+        return out
 
 
 @dataclass(frozen=True)

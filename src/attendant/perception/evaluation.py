@@ -60,6 +60,18 @@ def scores_from_predictions(truth: np.ndarray, predicted: np.ndarray) -> Detecti
     return DetectionScores(precision, recall, f1, int(truth.shape[0]), tp, fp, fn)
 
 
+def scores_from_counts(parts: Iterable[DetectionScores]) -> DetectionScores:
+    """The scores of several evaluations pooled (counts summed, rates recomputed)."""
+    items = list(parts)
+    tp = sum(p.true_positives for p in items)
+    fp = sum(p.false_positives for p in items)
+    fn = sum(p.false_negatives for p in items)
+    precision = tp / (tp + fp) if tp + fp else 0.0
+    recall = tp / (tp + fn) if tp + fn else 0.0
+    f1 = 2.0 * precision * recall / (precision + recall) if precision + recall else 0.0
+    return DetectionScores(precision, recall, f1, sum(p.clusters for p in items), tp, fp, fn)
+
+
 def leg_predictions(classifier: LegClassifier, data: ClusterSet, threshold: float) -> np.ndarray:
     """Boolean leg predictions ``(n,)`` for every cluster of ``data``."""
     predicted = np.zeros(data.size, dtype=bool)

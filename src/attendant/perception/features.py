@@ -2,7 +2,9 @@
 
 The feature set joins the paper's (length, mean curvature, PCA variance ratio; after
 Zainudin et al. 2010) with those of Arras et al. 2007 and leg_tracker (Leigh et al.
-2015). All are computed for every candidate cluster at once from per-cluster sums
+2015), and adds range-normalised ones: the number of points and the point spacing
+depend on the range (a leg at 1.4 m has twice the points of one at 2.8 m), so they are
+also given relative to the beam spacing at the cluster's range, ``r * dphi``. All are computed for every candidate cluster at once from per-cluster sums
 over padded ``(C, L)`` arrays of the clusters' points as complex numbers ``x + iy``;
 no Python loop over clusters.
 
@@ -12,6 +14,7 @@ Candidate clusters are those with at least ``min_points`` points and a width
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +40,10 @@ FEATURE_NAMES: tuple[str, ...] = (
     "jump_before_m",
     "jump_after_m",
     "neighbour_distance_m",
+    "beam_arc_m",
+    "spacing_ratio",
+    "regularity_ratio",
+    "centre_behind_ratio",
 )
 """Names of the columns returned by :func:`cluster_features`, in order."""
 
@@ -76,16 +83,24 @@ def candidate_clusters(seg: Segmentation, config: CandidateConfig) -> IntArray:
     """Indices ``(C,)`` of the clusters of ``seg`` that pass the size and width filter."""
     if seg.num_clusters == 0:
         return np.zeros(0, dtype=np.int64)
-    first = seg.points_xy_m[seg.starts]
-    last = seg.points_xy_m[seg.starts + seg.counts - 1]
-    d = first - last
-    width_sq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+    z = np.ascontiguousarray(seg.points_xy_m).view(np.complex128)[:, 0]
+    d = z[seg.starts] - z[seg.starts + seg.counts - 1]
+    width_sq = (d * d.conj()).real
     keep = (seg.counts >= config.min_points) & (width_sq <= config.max_width_m * config.max_width_m)
     return np.flatnonzero(keep)
 
 
-def cluster_features(seg: Segmentation, index: IntArray) -> ClusterFeatures:
+_TURNING = frozenset({"mean_curvature_1pm", "mean_angular_difference_rad"})
+_INSCRIBED = frozenset({"inscribed_angle_mean_rad", "inscribed_angle_std_rad"})
+
+
+def cluster_features(seg: Segmentation, index: IntArray, needed: Collection[str] | None = None) -> ClusterFeatures:
     """Features of the clusters ``index`` ``(C,)`` of ``seg`` (each with >= 3 points).
+
+    ``needed``: the feature names a caller uses (``None``: all). The point-to-point
+    turning features (``mean_curvature_1pm``, ``mean_angular_difference_rad``) and the
+    inscribed angles are only computed when needed (else ``nan``): the per-scan path
+    skips work its classifier does not read.
 
     Returns :class:`ClusterFeatures` with ``values`` ``(C, F)``, ``F = len(FEATURE_NAMES)``:
 
@@ -105,7 +120,16 @@ def cluster_features(seg: Segmentation, index: IntArray) -> ClusterFeatures:
     - ``distance_m``: centroid range; ``jump_before_m`` / ``jump_after_m``: how much nearer
       the cluster is than its neighbours in the range profile, clipped to +-1 m;
     - ``neighbour_distance_m``: distance to the nearest other candidate's centroid (a leg
-      usually has its partner close by), clipped to 1 m.
+      usually has its partner close by), clipped to 1 m;
+    - range-normalised, with ``s = distance_m * seg.beam_step_rad`` the beam spacing at the
+      cluster: ``beam_arc_m`` ``n * s`` (the width the cluster's beams span: the point
+      count in metres, the same at every range), ``spacing_ratio`` mean point spacing over
+      ``s`` (1 for a surface facing the scanner, more for an oblique one),
+      ``regularity_ratio`` ``boundary_regularity_m / s``;
+    - ``centre_behind_ratio``: how far the fitted circle's centre lies behind the centroid
+      along the line of sight, over the radius (in [-1, 1]: positive for an arc bulging
+      towards the scanner such as a leg, 0.64-0.8 for a half circle, negative for a
+      hollow; 0 when there is no circle fit).
     """
     c = index.shape[0]
     f = len(FEATURE_NAMES)
@@ -118,37 +142,36 @@ def cluster_features(seg: Segmentation, index: IntArray) -> ClusterFeatures:
     # padded angles vanish.
     ar = np.arange(int(counts.max()))
     last = counts - 1
-    gather = starts[:, None] + np.minimum(ar, last[:, None])
-    inside = (ar < counts[:, None]).astype(np.float64)
+    gather = np.minimum(ar, last[:, None]) + starts[:, None]
+    inside = ar < counts[:, None]
     z = np.ascontiguousarray(seg.points_xy_m).view(np.complex128)[gather, 0]
     n = counts.astype(np.float64)
     values = np.empty((c, f))
     values[:, 0] = n
 
-    zc = (z * inside).sum(axis=1) / n
-    q = (z - zc[:, None]) * inside
-    qq = q.real * q.real + q.imag * q.imag
+    zc = np.where(inside, z, 0.0).sum(axis=1) / n
+    q = np.where(inside, z - zc[:, None], 0.0)
+    qq = (q * q.conj()).real
     total = qq.sum(axis=1)  # sxx + syy
     s2 = (q * q).sum(axis=1)  # (sxx - syy) + 2i sxy
     s3 = (qq * q).sum(axis=1)  # sum |q|^2 q
     # Covariance eigenvalues (times n).
     disc = 0.5 * np.abs(s2)
     l_max = 0.5 * total + disc
-    l_min = np.maximum(0.5 * total - disc, 0.0)
+    l_min_raw = 0.5 * total - disc
+    l_min = np.maximum(l_min_raw, 0.0)
     values[:, 3] = np.sqrt(total / n)
     values[:, 4] = l_min
     values[:, 5] = l_min / np.maximum(l_max, 1e-18)
     # Kasa circle fit in centred coordinates, [sxx sxy; sxy syy] [a b] = 0.5 [Re s3, Im s3],
-    # solved as a complex 2x2 system: with S = s2 / 2 and T = total / 2,
-    # centre = (T s3 - S conj(s3)) / (2 det), det = T^2 - |S|^2.
-    half_s2 = 0.5 * s2
-    half_t = 0.5 * total
-    det = half_t * half_t - (half_s2.real * half_s2.real + half_s2.imag * half_s2.imag)
+    # solved as a complex 2x2 system: centre = (total s3 - s2 conj(s3)) / (4 det), with
+    # det = (total^2 - |s2|^2) / 4 = l_max l_min (the covariance determinant times n^2).
+    det = l_max * l_min_raw
     ok = det > 1e-12 * l_max * l_max + 1e-30
-    centre = (half_t * s3 - half_s2 * np.conj(s3)) / (2.0 * np.where(ok, det, np.inf))
-    radius = np.sqrt(centre.real * centre.real + centre.imag * centre.imag + total / n)
-    radius = np.where(ok, np.minimum(radius, _MAX_RADIUS_M), _MAX_RADIUS_M)
-    dc = (np.abs(q - centre[:, None]) - radius[:, None]) * inside
+    centre = (total * s3 - s2 * s3.conj()) * (0.25 / np.where(ok, det, np.inf))
+    raw_radius = np.sqrt((centre * centre.conj()).real + total / n)
+    radius = np.where(ok, np.minimum(raw_radius, _MAX_RADIUS_M), _MAX_RADIUS_M)
+    dc = np.where(inside, np.abs(q - centre[:, None]) - radius[:, None], 0.0)
     values[:, 6] = np.where(ok, (dc * dc).sum(axis=1), l_min)
     values[:, 7] = radius
 
@@ -158,33 +181,50 @@ def cluster_features(seg: Segmentation, index: IntArray) -> ClusterFeatures:
     length = seg_len.sum(axis=1)
     n_seg = n - 1.0
     values[:, 2] = length
-    values[:, 9] = np.sqrt(np.maximum((seg_len * seg_len).sum(axis=1) / n_seg - (length / n_seg) ** 2, 0.0))
+    mean_len = length / n_seg
+    values[:, 9] = np.sqrt(np.maximum((seg_len * seg_len).sum(axis=1) / n_seg - mean_len * mean_len, 0.0))
 
-    # Interior points: segments a = p[j] - p[j-1], b = p[j+1] - p[j]; conj(a) b = a.b + i a x b.
-    # (``+ 0.0`` turns the -0.0 of vanishing products into +0.0: arctan2(-0, -0) is -pi.)
-    w = np.conj(d[:, :-1]) * d[:, 1:] + 0.0
-    denom = np.abs(w) * np.abs(d[:, :-1] + d[:, 1:])
     n_in = n - 2.0
-    values[:, 8] = (2.0 * np.abs(w.imag) / np.where(denom > 1e-15, denom, np.inf)).sum(axis=1) / n_in
-    values[:, 10] = np.abs(np.arctan2(w.imag, w.real)).sum(axis=1) / n_in
-    # Inscribed angle at every point between the first and the last point: zero at both
-    # ends (and in the padding), where one of the two vectors vanishes.
-    z_last = z[np.arange(c), last]
-    t = np.conj(z[:, :1] - z) * (z_last[:, None] - z) + 0.0
-    ang = np.abs(np.arctan2(t.imag, t.real))
-    ang_mean = ang.sum(axis=1) / n_in
-    values[:, 11] = ang_mean
-    values[:, 12] = np.sqrt(np.maximum((ang * ang).sum(axis=1) / n_in - ang_mean * ang_mean, 0.0))
-    values[:, 1] = np.abs(z[:, 0] - z_last)
-    values[:, 13] = np.abs(zc)
-    values[:, 14] = seg.range_before_m[index] - seg.ranges_m[starts]
-    values[:, 15] = seg.range_after_m[index] - seg.ranges_m[starts + last]
-    np.clip(values[:, 14:16], -_MAX_JUMP_M, _MAX_JUMP_M, out=values[:, 14:16])
-    if c > 1:
-        # Second smallest distance of each row: the smallest is the cluster itself (0).
-        dd = np.abs(zc[:, None] - zc[None, :])
-        values[:, 16] = np.minimum(np.partition(dd, 1, axis=1)[:, 1], _MAX_NEIGHBOUR_M)
+    if needed is None or not _TURNING.isdisjoint(needed):
+        # Interior points: segments a = p[j] - p[j-1], b = p[j+1] - p[j]; conj(a) b = a.b + i a x b.
+        # (``+ 0.0`` turns the -0.0 of vanishing products into +0.0: arctan2(-0, -0) is -pi.)
+        w = d[:, :-1].conj() * d[:, 1:] + 0.0
+        denom = seg_len[:, :-1] * seg_len[:, 1:] * np.abs(d[:, :-1] + d[:, 1:])
+        values[:, 8] = (2.0 * np.abs(w.imag) / np.where(denom > 1e-15, denom, np.inf)).sum(axis=1) / n_in
+        values[:, 10] = np.abs(np.arctan2(w.imag, w.real)).sum(axis=1) / n_in
     else:
-        values[:, 16] = _MAX_NEIGHBOUR_M
+        values[:, 8] = np.nan
+        values[:, 10] = np.nan
+    z_first = z[:, :1]
+    z_last = z[np.arange(c), last]
+    if needed is None or not _INSCRIBED.isdisjoint(needed):
+        # Inscribed angle at every point between the first and the last point: zero at both
+        # ends (and in the padding), where one of the two vectors vanishes.
+        t = (z_first - z).conj() * (z_last[:, None] - z) + 0.0
+        ang = np.abs(np.arctan2(t.imag, t.real))
+        ang_mean = ang.sum(axis=1) / n_in
+        values[:, 11] = ang_mean
+        values[:, 12] = np.sqrt(np.maximum((ang * ang).sum(axis=1) / n_in - ang_mean * ang_mean, 0.0))
+    else:
+        values[:, 11:13] = np.nan
+    values[:, 1] = np.abs(z_first[:, 0] - z_last)
+    dist = np.abs(zc)
+    values[:, 13] = dist
+    jumps = (
+        np.stack([seg.range_before_m[index], seg.range_after_m[index]], axis=1)
+        - seg.ranges_m[np.stack([starts, starts + last], axis=1)]
+    )
+    values[:, 14:16] = np.minimum(np.maximum(jumps, -_MAX_JUMP_M), _MAX_JUMP_M)
+    # Distance to the nearest other candidate (a cluster's distance to itself is skipped).
+    dd = np.abs(zc[:, None] - zc)
+    dd.flat[:: c + 1] = _MAX_NEIGHBOUR_M
+    values[:, 16] = np.minimum(dd.min(axis=1), _MAX_NEIGHBOUR_M)
+    spacing = np.maximum(dist * seg.beam_step_rad, 1e-12)
+    values[:, 17] = n * spacing
+    values[:, 18] = mean_len / spacing
+    values[:, 19] = values[:, 9] / spacing
+    # Centre (centred coordinates) projected on the line of sight: Re(centre conj(zc)) / |zc|.
+    along = (centre * zc.conj()).real / np.maximum(dist * raw_radius, 1e-12)
+    values[:, 20] = np.where(ok, np.minimum(np.maximum(along, -1.0), 1.0), 0.0)
     centroid = np.ascontiguousarray(zc).view(np.float64).reshape(c, 2)
     return ClusterFeatures(index, centroid, values)

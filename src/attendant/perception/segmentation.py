@@ -82,7 +82,8 @@ class Segmentation:
     ``beams`` ``(M,)`` their beam indices. Cluster ``k`` is points
     ``starts[k] : starts[k] + counts[k]``. ``range_before_m`` / ``range_after_m`` ``(K,)``
     are the ranges of the neighbouring beams in the range profile (``range_max_m`` when
-    invalid or absent).
+    invalid or absent). ``beam_step_rad`` is the scanner's angle between neighbouring
+    beams (positive), which range-normalised features use.
     """
 
     points_xy_m: FloatArray
@@ -92,6 +93,7 @@ class Segmentation:
     counts: IntArray
     range_before_m: FloatArray
     range_after_m: FloatArray
+    beam_step_rad: float
 
     @property
     def num_clusters(self) -> int:
@@ -102,17 +104,16 @@ class Segmentation:
 def _empty() -> Segmentation:
     z = np.zeros(0, dtype=np.float64)
     zi = np.zeros(0, dtype=np.int64)
-    return Segmentation(np.zeros((0, 2)), z, zi, zi, zi, z, z)
+    return Segmentation(np.zeros((0, 2)), z, zi, zi, zi, z, z, 0.0)
 
 
 @lru_cache(maxsize=16)
-def _beam_table(angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> tuple[FloatArray, FloatArray]:
-    """Cosines and sines ``(N,)`` of the beam angles of one scanner geometry (cached, read-only)."""
+def _beam_table(angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> NDArray[np.complex128]:
+    """Beam directions ``cos + i sin`` ``(N,)`` of one scanner geometry (cached, read-only)."""
     a = angle_min_rad + angle_increment_rad * np.arange(num_beams, dtype=np.float64)
-    c, s = np.cos(a), np.sin(a)
-    c.flags.writeable = False
-    s.flags.writeable = False
-    return c, s
+    e = np.exp(1j * a)
+    e.flags.writeable = False
+    return e
 
 
 @lru_cache(maxsize=16)
@@ -143,29 +144,26 @@ def segment_scan(scan: LaserScan, config: SegmentationConfig) -> Segmentation:
         ranges = ranges.astype(np.float64)
     r_lo = max(float(scan.range_min_m) if math.isfinite(scan.range_min_m) else 0.0, 1e-9)
     r_max = float(scan.range_max_m)
-    with np.errstate(invalid="ignore"):
-        beams = np.flatnonzero((ranges >= r_lo) & (ranges <= r_max))
+    beams = np.flatnonzero((ranges >= r_lo) & (ranges <= r_max))  # nan compares False, silently
     m = beams.shape[0]
     if m == 0:
         return _empty()
     n_beams = ranges.shape[0]
     step = abs(inc)
-    cos_t, sin_t = _beam_table(float(scan.angle_min_rad), inc, n_beams)
+    directions = _beam_table(float(scan.angle_min_rad), inc, n_beams)
     ratio = _breakpoint_ratio(step, config.lambda_rad, config.max_gap_beams)
     g_cap = ratio.shape[0] - 1
     closed = step * n_beams >= 2.0 * math.pi - 1.5 * step and m > 1
     r = ranges[beams]
-    x = r * cos_t[beams]
-    y = r * sin_t[beams]
+    z = r * directions[beams]  # points as x + iy
     sigma3 = 3.0 * config.range_sigma_m
     if closed:
         # Rotate the ring so that it starts just after a break (or after its widest link).
         gap_all = np.empty(m, dtype=np.int64)
         gap_all[:-1] = beams[1:] - beams[:-1]
         gap_all[-1] = beams[0] + n_beams - beams[-1]
-        dx_all = np.roll(x, -1) - x
-        dy_all = np.roll(y, -1) - y
-        d2_all = dx_all * dx_all + dy_all * dy_all
+        d_all = np.roll(z, -1) - z
+        d2_all = (d_all * d_all.conj()).real
         thr_all = np.maximum(r * ratio[np.minimum(gap_all, g_cap)] + sigma3, config.jump_distance_m)
         broken = ~(d2_all <= thr_all * thr_all)
         first = (int(np.argmax(broken)) if broken.any() else int(np.argmax(d2_all))) + 1
@@ -173,18 +171,17 @@ def segment_scan(scan: LaserScan, config: SegmentationConfig) -> Segmentation:
         wrap_near = bool(gap_all[first - 1] <= config.max_gap_beams + 1)
         beams = np.roll(beams, -first)
         r = np.roll(r, -first)
-        x = np.roll(x, -first)
-        y = np.roll(y, -first)
+        z = np.roll(z, -first)
         gap = np.roll(gap_all, -first)[:-1]
     else:
         wrap_near = False
         gap = beams[1:] - beams[:-1]
-    dx = x[1:] - x[:-1]
-    dy = y[1:] - y[:-1]
+    d = z[1:] - z[:-1]
     thr = np.maximum(r[:-1] * ratio[np.minimum(gap, g_cap)] + sigma3, config.jump_distance_m)
-    link = dx * dx + dy * dy <= thr * thr
+    link = (d * d.conj()).real <= thr * thr
+    pts = z.view(np.float64).reshape(m, 2)
     if config.split_prominence_m > 0.0 and m >= 2 * config.split_min_points:
-        link &= ~_range_profile_cuts(r, x, y, link, config)
+        link &= ~_range_profile_cuts(r, pts[:, 0], pts[:, 1], link, config)
     cut = np.flatnonzero(~link)
     starts = np.empty(cut.shape[0] + 1, dtype=np.int64)
     starts[0] = 0
@@ -203,8 +200,7 @@ def segment_scan(scan: LaserScan, config: SegmentationConfig) -> Segmentation:
     if wrap_near:
         rb[0] = r[-1]
         ra[-1] = r[0]
-    pts = np.stack([x, y], axis=1)
-    return Segmentation(pts, r, beams, starts, counts, rb, ra)
+    return Segmentation(pts, r, beams, starts, counts, rb, ra, step)
 
 
 def _range_profile_cuts(

@@ -25,11 +25,33 @@ from numpy.typing import NDArray
 
 from attendant.perception.classifier import LegClassifier, RbfSvmLegClassifier, TreeEnsembleLegClassifier
 from attendant.perception.dataset import LEG, NOT_LEG, UNLABELLED, ClusterSet, label_scans
+from attendant.perception.evaluation import DetectionScores
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig
 from attendant.perception.segmentation import SegmentationConfig
 from attendant.types import FloatArray, LaserScan, Pose2D, Twist2D
 
 LABEL_TOPIC = "/leg_cluster_positions"
+
+DEFAULT_FEATURES: tuple[str, ...] = tuple(
+    n
+    for n in FEATURE_NAMES
+    if n
+    not in (
+        "points",
+        "distance_m",
+        "mean_curvature_1pm",
+        "mean_angular_difference_rad",
+        "boundary_regularity_m",
+        "inscribed_angle_mean_rad",
+        "inscribed_angle_std_rad",
+    )
+)
+"""The default classifier's features: all but those that depend on the range (point count,
+distance, and the point-to-point curvature, turning angle and spacing spread, which the
+range noise dominates at close range; their range-normalised versions replace them) and
+the inscribed angles (no gain, measured; they cost time). See ``docs/perception.md``."""
+
+CALIBRATION_FOLDS = 3
 
 
 @dataclass(frozen=True)
@@ -206,11 +228,25 @@ def simulated_clusters(
     return ClusterSet(sets.features, labels, sets.scan_index, sets.candidate, sets.missed_labels)
 
 
-def training_arrays(data: ClusterSet, unlabelled_as_negative: bool) -> tuple[FloatArray, NDArray[np.int64]]:
-    """Features ``(n, F)`` and 0/1 labels ``(n,)`` of the candidate clusters to train on."""
+def training_arrays(
+    data: ClusterSet, unlabelled_as_negative: bool
+) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.int64]]:
+    """Features ``(n, F)``, 0/1 labels ``(n,)`` and scan indices ``(n,)`` of the candidates to train on."""
     keep = data.candidate & ((data.labels != UNLABELLED) | unlabelled_as_negative)
     labels = (data.labels[keep] == LEG).astype(np.int64)
-    return data.features[keep], labels
+    return data.features[keep], labels, data.scan_index[keep]
+
+
+def contiguous_folds(scan_index: NDArray[np.int64], n_folds: int) -> NDArray[np.int64]:
+    """Fold ids ``(n,)`` cutting a recording into ``n_folds`` contiguous runs of scans.
+
+    ``scan_index`` ``(n,)``: each cluster's scan number. Neighbouring scans of one
+    recording are nearly identical; contiguous runs keep them on one side of a split.
+    """
+    if scan_index.shape[0] == 0:
+        return np.zeros(0, dtype=np.int64)
+    lo, hi = int(scan_index.min()), int(scan_index.max())
+    return np.minimum((n_folds * (scan_index - lo)) // max(hi - lo + 1, 1), n_folds - 1).astype(np.int64)
 
 
 @dataclass(frozen=True)
@@ -218,7 +254,7 @@ class ClassifierChoice:
     """Which learner and which feature columns."""
 
     kind: str = "boosted_trees"
-    features: tuple[str, ...] = FEATURE_NAMES
+    features: tuple[str, ...] = DEFAULT_FEATURES
 
     def __post_init__(self) -> None:
         if self.kind not in ("rbf_svm", "boosted_trees"):
@@ -229,12 +265,21 @@ class ClassifierChoice:
 
 
 def fit_classifier(
-    choice: ClassifierChoice, features: FloatArray, labels: NDArray[np.int64], seed: int = 0
+    choice: ClassifierChoice,
+    features: FloatArray,
+    labels: NDArray[np.int64],
+    seed: int = 0,
+    folds: NDArray[np.int64] | None = None,
+    negative_weight: float = 1.0,
 ) -> RbfSvmLegClassifier | TreeEnsembleLegClassifier:
-    """Fit the learner of ``choice`` on ``features`` ``(n, F)`` / ``labels`` ``(n,)``."""
+    """Fit the learner of ``choice`` on ``features`` ``(n, F)`` / ``labels`` ``(n,)``.
+
+    ``folds`` ``(n,)``: calibration folds; ``negative_weight``: how many non-legs each
+    kept non-leg stands for (the probabilities then refer to the full data's frequencies).
+    """
     if choice.kind == "rbf_svm":
-        return RbfSvmLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed)
-    return TreeEnsembleLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed)
+        return RbfSvmLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
+    return TreeEnsembleLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
 
 
 def subsample_negatives(labels: NDArray[np.int64], max_ratio: float, rng: np.random.Generator) -> NDArray[np.int64]:
@@ -288,35 +333,68 @@ class TrainingResult:
     counts: dict[str, int]
 
 
-def gather_training_data(
-    config: TrainingConfig,
-) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.bool_], dict[str, int]]:
-    """Features ``(n, F)``, 0/1 labels ``(n,)``, which rows are real ``(n,)`` and per-source counts."""
+@dataclass(frozen=True, eq=False)
+class TrainingData:
+    """Training rows: features ``(n, F)``, 0/1 labels ``(n,)``, which are real ``(n,)``, calibration folds ``(n,)``."""
+
+    features: FloatArray
+    labels: NDArray[np.int64]
+    is_real: NDArray[np.bool_]
+    folds: NDArray[np.int64]
+    counts: dict[str, int]
+
+
+def assemble_training_data(
+    positive: Sequence[ClusterSet],
+    negative: Sequence[ClusterSet],
+    sim: ClusterSet | None,
+    unlabelled_as_negative: bool,
+) -> TrainingData:
+    """Training rows from the cluster sets of positive bags, negative bags and the simulator.
+
+    Calibration folds: with two or more positive bags, positive bag ``j`` is fold
+    ``j mod K`` (``K = min(3, bags)``), so that the held-out probabilities that fit the
+    sigmoid and choose the threshold come from a recording the model has not seen
+    (across rooms and ranges); the negative bags and the simulated scans are cut into
+    ``K`` contiguous runs. With fewer positive bags every source is cut into 3 runs.
+    """
+    k = min(CALIBRATION_FOLDS, len(positive)) if len(positive) >= 2 else CALIBRATION_FOLDS
     xs: list[FloatArray] = []
     ys: list[NDArray[np.int64]] = []
+    fs: list[NDArray[np.int64]] = []
     counts: dict[str, int] = {}
-    for part in config.positive:
-        x, y = training_arrays(positive_bag_clusters(part, config.labelling), config.unlabelled_as_negative)
+    for j, data in enumerate(positive):
+        x, y, scan = training_arrays(data, unlabelled_as_negative)
         xs.append(x)
         ys.append(y)
-    for part in config.negative:
-        x, y = training_arrays(negative_bag_clusters(part, config.labelling), True)
+        fs.append(np.full(y.shape[0], j % k, dtype=np.int64) if len(positive) >= 2 else contiguous_folds(scan, k))
+    for data in negative:
+        x, y, scan = training_arrays(data, True)
         xs.append(x)
         ys.append(y)
+        fs.append(contiguous_folds(scan, k))
     real = sum(y.shape[0] for y in ys)
     counts["real_legs"] = int(sum(int(y.sum()) for y in ys))
     counts["real_non_legs"] = int(real - counts["real_legs"])
-    if config.sim.scans > 0:
-        x, y = training_arrays(simulated_clusters(config.sim, config.labelling), True)
+    if sim is not None and sim.size:
+        x, y, scan = training_arrays(sim, True)
         xs.append(x)
         ys.append(y)
+        fs.append(contiguous_folds(scan, k))
         counts["sim_legs"] = int(y.sum())
         counts["sim_non_legs"] = int(y.shape[0] - y.sum())
     total = sum(y.shape[0] for y in ys)
     if total == 0:
         raise ValueError("no training data: give positive/negative bags or simulated scans")
-    is_real = np.arange(total) < real
-    return np.concatenate(xs), np.concatenate(ys), is_real, counts
+    return TrainingData(np.concatenate(xs), np.concatenate(ys), np.arange(total) < real, np.concatenate(fs), counts)
+
+
+def gather_training_data(config: TrainingConfig) -> TrainingData:
+    """Read and label the bags and simulated scans of ``config`` (see :func:`assemble_training_data`)."""
+    positive = [positive_bag_clusters(p, config.labelling) for p in config.positive]
+    negative = [negative_bag_clusters(p, config.labelling) for p in config.negative]
+    sim = simulated_clusters(config.sim, config.labelling) if config.sim.scans > 0 else None
+    return assemble_training_data(positive, negative, sim, config.unlabelled_as_negative)
 
 
 def train_leg_classifier(config: TrainingConfig) -> TrainingResult:
@@ -327,17 +405,25 @@ def train_leg_classifier(config: TrainingConfig) -> TrainingResult:
     real recordings are part of the data, only their clusters choose the threshold
     (simulated legs are easier, and a threshold fitted to them is too strict on real scans).
     """
+    return fit_training_data(gather_training_data(config), config)
+
+
+def fit_training_data(data: TrainingData, config: TrainingConfig) -> TrainingResult:
+    """Subsample the non-legs of ``data``, fit the learner of ``config`` and choose its threshold."""
     from attendant.perception.evaluation import best_f1_threshold
 
-    x, y, is_real, counts = gather_training_data(config)
+    x, y, is_real, folds, counts = data.features, data.labels, data.is_real, data.folds, dict(data.counts)
     if int(y.sum()) == 0 or int(y.sum()) == y.shape[0]:
         raise ValueError("training data must hold both legs and non-legs")
     rng = np.random.default_rng(config.seed)
     keep = subsample_negatives(y, config.negative_ratio, rng)
-    x, y, is_real = x[keep], y[keep], is_real[keep]
+    x, y, is_real, folds = x[keep], y[keep], is_real[keep], folds[keep]
     counts["used_legs"] = int(y.sum())
     counts["used_non_legs"] = int(y.shape[0] - y.sum())
-    clf = fit_classifier(config.choice, x, y, config.seed)
+    all_non_legs_total = counts["real_non_legs"] + counts.get("sim_non_legs", 0)
+    clf = fit_classifier(
+        config.choice, x, y, config.seed, folds, max(all_non_legs_total / max(counts["used_non_legs"], 1), 1.0)
+    )
     chooser = is_real if is_real.any() and y[is_real].any() else np.ones(y.shape[0], dtype=bool)
     # Non-legs were subsampled: weight them back to their share in the data for the threshold.
     all_non_legs = (
@@ -347,3 +433,58 @@ def train_leg_classifier(config: TrainingConfig) -> TrainingResult:
     weight = all_non_legs / max(used_non_legs, 1)
     threshold = best_f1_threshold(clf.held_out_probability_[chooser], y[chooser] == 1, negative_weight=max(weight, 1.0))
     return TrainingResult(clf, threshold, counts)
+
+
+@dataclass(frozen=True)
+class FoldScores:
+    """One leave-one-bag-out fold: the held-out bag, the model's threshold and its scores.
+
+    ``scores``: leg_tracker protocol (labelled legs of the held-out bag against the
+    held-out part of the negative bag); ``scores_all``: also every unlabelled cluster of
+    the held-out bag counted as a non-leg.
+    """
+
+    held_out: str
+    threshold: float
+    scores: DetectionScores
+    scores_all: DetectionScores
+
+
+def leave_one_bag_out(
+    positive: Sequence[BagPart], negative: BagPart, train_fraction: float, config: TrainingConfig
+) -> list[FoldScores]:
+    """Train on all positive bags but one (+ ``config.sim`` + the first ``train_fraction`` of ``negative``), test on it.
+
+    Each fold tests on the held-out positive bag and the last ``1 - train_fraction`` of
+    ``negative``; ``config``'s learner, labelling, sim data and subsampling are used
+    (its own ``positive`` / ``negative`` are ignored). Every bag is read and labelled
+    once; the simulated scans are generated once.
+    """
+    from attendant.perception.evaluation import evaluate_clusters
+
+    if len(positive) < 2:
+        raise ValueError("leave-one-bag-out needs at least two positive bags")
+    if not 0.0 < train_fraction < 1.0:
+        raise ValueError("train_fraction must be in (0, 1)")
+    lab = config.labelling
+    pos_sets = [positive_bag_clusters(p, lab) for p in positive]
+    span = negative.end - negative.start
+    cut = negative.start + train_fraction * span
+    neg_train = negative_bag_clusters(BagPart(negative.path, negative.start, cut), lab)
+    neg_test = negative_bag_clusters(BagPart(negative.path, cut, negative.end), lab)
+    sim = simulated_clusters(config.sim, lab) if config.sim.scans > 0 else None
+    out = []
+    for i, part in enumerate(positive):
+        train = [s for j, s in enumerate(pos_sets) if j != i]
+        data = assemble_training_data(train, [neg_train], sim, config.unlabelled_as_negative)
+        result = fit_training_data(data, config)
+        test = ClusterSet.concatenate([pos_sets[i], neg_test])
+        out.append(
+            FoldScores(
+                held_out=os.path.basename(part.path),
+                threshold=result.threshold,
+                scores=evaluate_clusters(result.classifier, test, result.threshold, False),
+                scores_all=evaluate_clusters(result.classifier, test, result.threshold, True),
+            )
+        )
+    return out

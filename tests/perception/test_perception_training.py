@@ -1,0 +1,62 @@
+"""Training data: calibration folds by recording, leave-one-bag-out argument checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from attendant.perception.dataset import LEG, NOT_LEG, UNLABELLED, ClusterSet
+from attendant.perception.features import FEATURE_NAMES
+from attendant.perception.training import (
+    DEFAULT_FEATURES,
+    BagPart,
+    TrainingConfig,
+    assemble_training_data,
+    contiguous_folds,
+    leave_one_bag_out,
+)
+
+
+def clusters(labels: list[int], scans: list[int]) -> ClusterSet:
+    n = len(labels)
+    return ClusterSet(
+        np.arange(n * len(FEATURE_NAMES), dtype=np.float64).reshape(n, -1),
+        np.array(labels, dtype=np.int64),
+        np.array(scans, dtype=np.int64),
+        np.ones(n, dtype=bool),
+    )
+
+
+def test_contiguous_folds_cut_a_recording_into_runs() -> None:
+    scans = np.array([0, 0, 1, 2, 3, 4, 5, 5, 6, 7, 8])
+    folds = contiguous_folds(scans, 3)
+    assert folds.tolist() == [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2]
+    assert contiguous_folds(np.zeros(0, dtype=np.int64), 3).shape == (0,)
+
+
+def test_each_positive_bag_is_one_calibration_fold() -> None:
+    bags = [clusters([LEG, UNLABELLED, NOT_LEG], [0, 0, 1]) for _ in range(4)]
+    negative = clusters([NOT_LEG] * 6, [0, 1, 2, 3, 4, 5])
+    data = assemble_training_data(bags, [negative], None, unlabelled_as_negative=False)
+    # Unlabelled clusters are left out: 2 rows per positive bag (bag j -> fold j mod 3),
+    # then the negative bag in 3 runs of its 6 scans.
+    assert data.folds.tolist() == [0, 0, 1, 1, 2, 2, 0, 0, 0, 0, 1, 1, 2, 2]
+    assert data.labels.tolist() == [1, 0] * 4 + [0] * 6
+    assert data.is_real.all()
+    assert data.counts == {"real_legs": 4, "real_non_legs": 10}
+    one = assemble_training_data(bags[:1], [negative], None, unlabelled_as_negative=True)
+    # One positive bag: it is cut into runs of scans as well (scans 0, 0, 1 of 2).
+    assert one.folds.tolist() == [0, 0, 1, 0, 0, 1, 1, 2, 2]
+
+
+def test_default_features_leave_out_the_range_dependent_ones() -> None:
+    assert set(DEFAULT_FEATURES) <= set(FEATURE_NAMES)
+    assert {"points", "distance_m", "mean_curvature_1pm"}.isdisjoint(DEFAULT_FEATURES)
+    assert {"beam_arc_m", "spacing_ratio", "centre_behind_ratio", "neighbour_distance_m"} <= set(DEFAULT_FEATURES)
+
+
+def test_leave_one_bag_out_needs_two_bags_and_a_fraction() -> None:
+    with pytest.raises(ValueError, match="two positive bags"):
+        leave_one_bag_out([BagPart("a.bag")], BagPart("n.bag"), 0.7, TrainingConfig())
+    with pytest.raises(ValueError, match="train_fraction"):
+        leave_one_bag_out([BagPart("a.bag"), BagPart("b.bag")], BagPart("n.bag"), 1.0, TrainingConfig())
