@@ -66,7 +66,7 @@ def test_lock_is_not_transferred_to_a_bystander_when_the_target_vanishes() -> No
     target = StraightWalker((2.0, 0.0), (0.0, 0.0))
     bystander = StraightWalker((2.0, 0.8), (0.0, 0.0))
     tracker = PeopleTracker(TrackerConfig(max_coast_s=1.0))
-    lock = TargetLock(LockConfig(lost_after_s=2.0))
+    lock = TargetLock(LockConfig(lost_after_s=2.0, still_lost_after_s=2.0))
     states = []
     for k in range(140):
         t = k * DT
@@ -152,3 +152,13 @@ def test_identity_swap_at_a_standing_bystander_is_undone() -> None:
     # a companion walking beside the target walks on when the target stops: the lock stays
     stopped = _swap_run(swap=False, companion=True)
     assert stopped.target_id == 1 and stopped.reacquisitions == 0
+
+
+def test_a_target_last_seen_still_stays_coasting_longer_than_a_walker() -> None:
+    for speed, expected in ((0.0, LockState.COASTING), (1.0, LockState.LOST)):
+        lock = TargetLock(LockConfig(lost_after_s=2.5, still_lost_after_s=20.0))
+        lock.update([_moving(1, 0.0, 2.0, 0.0, speed)], 0.0, None)
+        for k in range(1, 81):  # unseen for 8 s
+            state = lock.update([], 0.1 * k, None)
+        assert state is expected
+        assert lock.target_id == 1

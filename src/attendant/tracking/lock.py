@@ -7,7 +7,10 @@ track id given by the caller.
 While the target's track exists the lock follows it: ``LOCKED`` when it was measured in
 this scan, ``COASTING`` when the tracker predicts it through an occlusion. When the track
 is deleted, the lock extrapolates the target itself (velocity decaying with
-``coast_velocity_time_s``) and stays ``COASTING`` up to ``lost_after_s``, then ``LOST``.
+``coast_velocity_time_s``) and stays ``COASTING`` up to ``lost_after_s``, then ``LOST``; a
+target last seen standing still or seated (slower than ``still_speed_mps``) is where it was
+far longer than a walker, and stays ``COASTING`` up to ``still_lost_after_s`` (a seated
+person's legs under a bench or in the robot's near field can go undetected for seconds).
 Re-acquisition never jumps to someone else: only a track that did not exist while the
 target was last seen (a new track, so not a bystander the tracker already knew) may
 take over, and only if it appeared within a radius of the predicted position that grows
@@ -51,6 +54,7 @@ class LockConfig:
     acquire_max_distance_m: float = 3.0
     acquire_half_angle_rad: float = math.radians(35.0)
     lost_after_s: float = 2.5
+    still_lost_after_s: float = 60.0
     coast_velocity_time_s: float = 1.0
     reacquire_radius_m: float = 0.6
     reacquire_speed_mps: float = 0.8
@@ -71,6 +75,7 @@ class LockConfig:
             "acquire_max_distance_m",
             "acquire_half_angle_rad",
             "lost_after_s",
+            "still_lost_after_s",
             "coast_velocity_time_s",
             "reacquire_radius_m",
             "reacquire_max_radius_m",
@@ -252,7 +257,10 @@ class TargetLock:
             return
         self._estimate = predicted
         last = self._last
-        lost = last is None or stamp_s - last.stamp_s > self.config.lost_after_s
+        patience = self.config.lost_after_s
+        if last is not None and last.speed_mps < self.config.still_speed_mps:
+            patience = max(patience, self.config.still_lost_after_s)
+        lost = last is None or stamp_s - last.stamp_s > patience
         self._state = LockState.LOST if lost else LockState.COASTING
 
     def _standing_other(self, track: Track) -> bool:
