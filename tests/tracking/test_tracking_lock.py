@@ -110,15 +110,16 @@ def _track(track_id: int, t: float, x: float, y: float, coasting: bool = False) 
 
 def test_a_bystander_born_again_where_they_stood_does_not_take_the_lock() -> None:
     lock = TargetLock(LockConfig(lost_after_s=2.5))
-    lock.update([_track(1, 0.0, 2.0, 0.0), _track(2, 0.0, 2.7, 0.1)], 0.0, None)
+    for k in range(10):  # both tracked for a second, the bystander standing 0.7 m beyond the target
+        lock.update([_track(1, 0.1 * k, 2.0, 0.0), _track(2, 0.1 * k, 2.7, 0.1)], 0.1 * k, None)
     assert lock.target_id == 1
-    lock.update([_track(1, 0.1, 2.0, 0.0, coasting=True), _track(2, 0.1, 2.7, 0.1)], 0.1, None)
-    # the standing bystander's track is dropped and born again as 3 where they stand, 0.7 m away
-    for k in range(2, 10):
+    lock.update([_track(1, 1.0, 2.0, 0.0, coasting=True), _track(2, 1.0, 2.7, 0.1)], 1.0, None)
+    # the standing bystander's track is dropped and born again as 3 where they stand
+    for k in range(11, 19):
         state = lock.update([_track(3, 0.1 * k, 2.7, 0.1)], 0.1 * k, None)
     assert lock.target_id == 1 and state is LockState.COASTING and lock.reacquisitions == 0
     # a new track at the target's own place does take over
-    state = lock.update([_track(3, 1.0, 2.7, 0.1), _track(4, 1.0, 2.05, 0.0)], 1.0, None)
+    state = lock.update([_track(3, 1.9, 2.7, 0.1), _track(4, 1.9, 2.05, 0.0)], 1.9, None)
     assert lock.target_id == 4 and state is LockState.LOCKED and lock.reacquisitions == 1
 
 

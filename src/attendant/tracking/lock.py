@@ -21,7 +21,7 @@ the extrapolation decays, so a target that stopped or sat down while hidden is f
 not nearer to where another person stood when the target was lost than to the target's
 predicted position (a bystander standing there, slower than ``still_speed_mps``, whose
 track was dropped and born again is not the target; a new track's velocity is unknown, so
-only tracks whose velocity is known that well count),
+only tracks followed for ``settled_after_s`` count),
 and no other candidate is nearly as close (``reacquire_ambiguity_ratio``).
 
 Identity check: the tracker itself can swap identities when the target walks close past a
@@ -55,6 +55,7 @@ class LockConfig:
     acquire_half_angle_rad: float = math.radians(35.0)
     lost_after_s: float = 2.5
     still_lost_after_s: float = 60.0
+    settled_after_s: float = 0.5
     coast_velocity_time_s: float = 1.0
     reacquire_radius_m: float = 0.6
     reacquire_speed_mps: float = 0.8
@@ -76,6 +77,7 @@ class LockConfig:
             "acquire_half_angle_rad",
             "lost_after_s",
             "still_lost_after_s",
+            "settled_after_s",
             "coast_velocity_time_s",
             "reacquire_radius_m",
             "reacquire_max_radius_m",
@@ -134,6 +136,7 @@ class TargetLock:
         self._handovers = 0
         self._history: deque[Track] = deque()
         self._watches: list[_Watch] = []
+        self._first_seen_s: dict[int, float] = {}
 
     @property
     def target_id(self) -> int | None:
@@ -167,6 +170,7 @@ class TargetLock:
             The new lock state.
         """
         by_id = {t.track_id: t for t in tracks}
+        self._first_seen_s = {i: self._first_seen_s.get(i, stamp_s) for i in by_id}
         if self._target_id is None:
             chosen = self._acquire(tracks, robot_pose)
             if chosen is not None:
@@ -218,6 +222,10 @@ class TargetLock:
     def _swapped(self, target: Track, other: Track, watch: _Watch, stamp_s: float) -> bool:
         """Whether ``other`` now moves as the target did and the target's track has stopped.
 
+        ``other`` must be nearer than the target's track to the constant-velocity prediction
+        from the reference state (within ``identity_watch_radius_m``), with a velocity within
+        ``identity_speed_change_mps`` of the reference (plus two standard deviations of its
+        own velocity estimate), while the target's track has lost that velocity.
         A newborn ``other`` must take the target's motion while the target's track lost it by
         ``identity_stop_change_mps``; an ``other`` who stood there must in addition have left
         the target's track standing where they stood (the positions swapped).
@@ -229,7 +237,11 @@ class TargetLock:
         d_target = math.hypot(target.x_m - px, target.y_m - py)
         dv_other = math.hypot(other.vx_mps - ref.vx_mps, other.vy_mps - ref.vy_mps)
         dv_target = math.hypot(target.vx_mps - ref.vx_mps, target.vy_mps - ref.vy_mps)
-        if not (dv_other <= cfg.identity_speed_change_mps < dv_target and d_other < d_target):
+        # a young track's velocity is still uncertain: allow for two standard deviations of it
+        sigma = math.sqrt(max(0.0, float(other.covariance[2, 2] + other.covariance[3, 3])))
+        if not (dv_other <= cfg.identity_speed_change_mps + 2.0 * sigma and d_other < d_target):
+            return False
+        if dv_target <= cfg.identity_speed_change_mps or d_other > cfg.identity_watch_radius_m:
             return False
         if watch.newborn:
             return dv_target >= cfg.identity_stop_change_mps
@@ -264,12 +276,15 @@ class TargetLock:
         self._state = LockState.LOST if lost else LockState.COASTING
 
     def _standing_other(self, track: Track) -> bool:
-        """Whether ``track`` is someone else, measured now and known to stand (slow, with a settled velocity)."""
+        """Whether ``track`` is someone else, measured now, tracked for ``settled_after_s`` and standing.
+
+        A newborn track's velocity is its prior (zero), not a measurement: it does not count.
+        """
         if track.track_id == self._target_id or track.coasting:
             return False
-        velocity_std = math.sqrt(max(0.0, float(track.covariance[2, 2] + track.covariance[3, 3])))
-        limit = self.config.still_speed_mps
-        return bool(track.speed_mps < limit and velocity_std < limit)
+        first = self._first_seen_s.get(track.track_id, track.stamp_s)
+        settled = track.stamp_s - first >= self.config.settled_after_s
+        return bool(settled and track.speed_mps < self.config.still_speed_mps)
 
     def _follow(self, track: Track) -> None:
         self._target_id = track.track_id
