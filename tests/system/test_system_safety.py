@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -48,6 +49,12 @@ def test_a_walker_moving_away_leaves_room_and_seated_target_may_be_approached() 
     assert not cut
     blocked, cut = limit_closing_speed(Twist2D(0.3, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [seated], CFG)
     assert cut and blocked.vx_mps == pytest.approx(0.0, abs=1e-12)
+
+
+def test_an_unseen_coasting_walker_gets_no_credit_for_moving_on() -> None:
+    unseen = dataclasses.replace(_person(1.0, 0.0, vx=1.2), coasting=True)
+    out, cut = limit_closing_speed(Twist2D(1.5, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [unseen], CFG)
+    assert cut and out.vx_mps == pytest.approx(math.sqrt(2 * 0.8 * (1.0 - 0.75)))  # as if standing
 
 
 def test_invalid_config_rejected() -> None:

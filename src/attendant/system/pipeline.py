@@ -388,7 +388,7 @@ class Attendant:
                 self._plan_error = ""
         if self._trajectory is None:
             return self._guard(STOP, self._plan_error, frame)
-        points = self._scan_points_map(people)
+        points = self._scan_points_map(frame.tracks)
         heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
         t_now = stamp_s - self._plan_stamp_s
         out = self.controller.command(
@@ -434,7 +434,7 @@ class Attendant:
     def _pursue(self, frame: _Frame, decided_s: float, goal: Pose2D | None) -> tuple[Twist2D, str] | None:
         """The follow command by pursuit of the moving follow goal, or None when the planner is needed.
 
-        Used when the follow goal is within ``pursuit.range_m``, the straight way to it keeps
+        Used when the target is measured (not coasting), the follow goal is within ``pursuit.range_m``, the straight way to it keeps
         ``pursuit.clearance_m`` from the map, and the controller's stop check finds the next
         second of the pursuit clear; otherwise (a wall or a person between, or far away) the
         planner finds the way. The goal, decided at ``decided_s``, is carried forward at the
@@ -442,7 +442,7 @@ class Attendant:
         """
         pcfg = self.config.pursuit
         stamp_s, pose, people, target = frame.stamp_s, frame.pose, frame.people, frame.target
-        if goal is None or pcfg.range_m <= 0.0:
+        if goal is None or pcfg.range_m <= 0.0 or target.coasting:
             return None
         robot_xy = np.array([pose.x_m, pose.y_m])
         velocity_xy = np.array([target.vx_mps, target.vy_mps])
@@ -452,7 +452,7 @@ class Attendant:
         if not segment_clear(self.nav_grid, robot_xy, goal_xy, pcfg.clearance_m):
             return None
         reference = pursuit_trajectory(robot_xy, goal_xy, velocity_xy, pcfg)
-        points = self._scan_points_map(people)
+        points = self._scan_points_map(frame.tracks)
         if path_blocked(reference, 0.0, points, people, self.controller.cfg) is not None:
             return None
         self._trajectory = reference
@@ -489,9 +489,10 @@ class Attendant:
         if frame.scans:
             # whatever the plan, the tracking error or the retreat: never into a wall or a chair
             # (registered seats count too: a seat board between the two scan heights is invisible);
-            # the legs of people walking are left to the separation rule above, which knows that
-            # a walker moves on; a standing or seated person's legs, knees and body stay obstacles
-            walking = [t for t in nearby if t.speed_mps >= sep.still_speed_mps]
+            # the legs of people seen walking are left to the separation rule above, which knows
+            # that a walker moves on; a standing or seated person's legs, knees and body, and
+            # whatever is where an unseen (coasting) track is only guessed to be, stay obstacles
+            walking = [t for t in nearby if t.speed_mps >= sep.still_speed_mps and not t.coasting]
             people_xy = np.array([[t.x_m, t.y_m] for t in walking]).reshape(-1, 2)
             near = np.vstack([self._points_away_from(people_xy), self._blocked_cells_near(pose)])
             twist, walled = limit_speed_to_points(
@@ -585,14 +586,16 @@ class Attendant:
         gap = math.hypot(c.vx_mps - measured.vx_mps, c.vy_mps - measured.vy_mps)
         return c if gap <= self.config.velocity_mismatch_mps else measured
 
-    def _scan_points_map(self, people: Sequence[PredictedPerson]) -> FloatArray:
+    def _scan_points_map(self, tracks: Sequence[Track]) -> FloatArray:
         """Scan end points ``(M, 2)`` in the map frame for the controller's stop check.
 
-        Points within ``person_points_radius_m`` of a tracked person are left out: people are
-        checked as moving discs with their predicted motion (a walking target's trailing leg
-        is not an obstacle standing on the path). Everything else the scanners see stays in.
+        Points within ``person_points_radius_m`` of a person tracked in this scan are left
+        out: people are checked as moving discs with their predicted motion (a walking
+        target's trailing leg is not an obstacle standing on the path). Everything else the
+        scanners see stays in, also where a coasting (unseen) track is only guessed to be.
         """
-        return self._points_away_from(np.array([[p.x_m, p.y_m] for p in people]).reshape(-1, 2))
+        seen = [t for t in tracks if not t.coasting]
+        return self._points_away_from(np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2))
 
     def _points_away_from(self, people_xy_m: FloatArray) -> FloatArray:
         """This frame's scan points ``(M, 2)`` farther than ``person_points_radius_m`` from every position ``(P, 2)``."""

@@ -7,7 +7,8 @@ from the robot, the robot's speed towards them is limited to
 
 where ``a_robot`` is the robot's braking deceleration, ``d_min`` the separation that must
 remain when both have stopped, and ``s_h`` the person's speed away from the robot (a
-walking person cannot stop instantly either; ``a_human`` is how hard they can). Any excess
+walking person cannot stop instantly either; ``a_human`` is how hard they can; a track the
+tracker is only predicting, unseen, gets no such credit: it may have stopped). Any excess
 of the commanded velocity along ``u`` is removed; motion sideways or away is untouched.
 This is the separation rule of ISO/TS 15066 in its simplest form, applied every frame after
 the trajectory controller, so a planner that lags behind a person who stops short never
@@ -88,8 +89,9 @@ def limit_closing_speed(
         closing = vx * ux + vy * uy
         if closing <= 0.0:
             continue
-        away = person.vx_mps * ux + person.vy_mps * uy if math.isfinite(person.vx_mps + person.vy_mps) else 0.0
-        away = max(0.0, away)
+        # a coasting track's velocity is a guess: no credit for a walker moving on
+        measured = not person.coasting and math.isfinite(person.vx_mps + person.vy_mps)
+        away = max(0.0, person.vx_mps * ux + person.vy_mps * uy) if measured else 0.0
         d_min = cfg.seated_separation_m if person.track_id in seated_ids else cfg.min_separation_m
         room = d - d_min + away**2 / (2.0 * cfg.human_brake_mps2)
         allowed = math.sqrt(2.0 * cfg.robot_brake_mps2 * max(0.0, room))
