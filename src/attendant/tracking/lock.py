@@ -32,7 +32,7 @@ moves to it once it moves on as the target was moving ``identity_lookback_s`` be
 ``identity_speed_change_mps`` of that velocity, and nearer the constant-velocity prediction
 from then) while the target's track has lost that velocity: by ``identity_stop_change_mps``
 for a newborn, or by coming to stand within ``identity_swap_radius_m`` of where the standing
-one stood (the two swapped places). A target who stops, turns or sits keeps the lock: the
+one stood (the two swapped places), for ``identity_updates`` updates in a row. A target who stops, turns or sits keeps the lock: the
 other then does not move as the target did; a companion walking beside the target is not
 watched (neither newborn nor standing).
 """
@@ -70,6 +70,7 @@ class LockConfig:
     identity_stop_change_mps: float = 0.8
     identity_min_speed_mps: float = 0.5
     identity_swap_radius_m: float = 0.4
+    identity_updates: int = 3
 
     def __post_init__(self) -> None:
         for name in (
@@ -95,6 +96,8 @@ class LockConfig:
                 raise ValueError(f"{name} must be positive, got {value}")
         if self.reacquire_speed_mps < 0.0:
             raise ValueError(f"reacquire_speed_mps must be >= 0, got {self.reacquire_speed_mps}")
+        if self.identity_updates < 1:
+            raise ValueError(f"identity_updates must be >= 1, got {self.identity_updates}")
         lo, hi = self.identity_check_s
         if not 0.0 <= lo < hi:
             raise ValueError(
@@ -104,15 +107,17 @@ class LockConfig:
             raise ValueError(f"reacquire_ambiguity_ratio must be >= 1, got {self.reacquire_ambiguity_ratio}")
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Watch:
-    """A track that came near the target: since when, the target's state before, how it stood."""
+    """A track that came near the target: since when, the target's state before, how it stood,
+    and for how many updates in a row it has looked like the target (``evidence``)."""
 
     track_id: int
     reference: Track
     since_s: float
     newborn: bool
     other_xy_m: tuple[float, float]
+    evidence: int = 0
 
 
 class TargetLock:
@@ -212,7 +217,8 @@ class TargetLock:
             other = by_id[w.track_id]
             if stamp_s - w.since_s < cfg.identity_check_s[0] or other.coasting or other.track_id == target.track_id:
                 continue
-            if self._swapped(target, other, w, stamp_s):
+            w.evidence = w.evidence + 1 if self._swapped(target, other, w, stamp_s) else 0
+            if w.evidence >= cfg.identity_updates:
                 self._handovers += 1
                 self._watches = []
                 self._history.clear()
@@ -224,8 +230,8 @@ class TargetLock:
 
         ``other`` must be nearer than the target's track to the constant-velocity prediction
         from the reference state (within ``identity_watch_radius_m``), with a velocity within
-        ``identity_speed_change_mps`` of the reference (plus two standard deviations of its
-        own velocity estimate), while the target's track has lost that velocity.
+        ``identity_speed_change_mps`` of the reference (for a newborn, plus two standard
+        deviations of its own velocity estimate), while the target's track has lost that velocity.
         A newborn ``other`` must take the target's motion while the target's track lost it by
         ``identity_stop_change_mps``; an ``other`` who stood there must in addition have left
         the target's track standing where they stood (the positions swapped).
@@ -237,8 +243,8 @@ class TargetLock:
         d_target = math.hypot(target.x_m - px, target.y_m - py)
         dv_other = math.hypot(other.vx_mps - ref.vx_mps, other.vy_mps - ref.vy_mps)
         dv_target = math.hypot(target.vx_mps - ref.vx_mps, target.vy_mps - ref.vy_mps)
-        # a young track's velocity is still uncertain: allow for two standard deviations of it
-        sigma = math.sqrt(max(0.0, float(other.covariance[2, 2] + other.covariance[3, 3])))
+        # a newborn's velocity is still uncertain: allow for two standard deviations of it
+        sigma = math.sqrt(max(0.0, float(other.covariance[2, 2] + other.covariance[3, 3]))) if watch.newborn else 0.0
         if not (dv_other <= cfg.identity_speed_change_mps + 2.0 * sigma and d_other < d_target):
             return False
         if dv_target <= cfg.identity_speed_change_mps or d_other > cfg.identity_watch_radius_m:
