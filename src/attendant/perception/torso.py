@@ -27,13 +27,18 @@ from attendant.types import FloatArray
 
 @dataclass(frozen=True)
 class TorsoModelConfig:
-    """The torso ellipse (m), the yaw grid size, Gauss-Newton steps and the point floor."""
+    """The torso ellipse (m), the yaw grid size, Gauss-Newton steps, the point floor and cap.
+
+    A contour with more than ``max_points`` points is thinned evenly to that many (a torso
+    0.5 m from the scanner spans about 200 beams; 32 points fix a three-parameter fit as well).
+    """
 
     half_width_m: float = 0.225
     half_depth_m: float = 0.13
     yaw_steps: int = 36
     gauss_newton_steps: int = 4
     min_points: int = 5
+    max_points: int = 32
 
     def __post_init__(self) -> None:
         if not (self.half_width_m > 0.0 and self.half_depth_m > 0.0):
@@ -44,6 +49,8 @@ class TorsoModelConfig:
             raise ValueError("gauss_newton_steps must be >= 1")
         if self.min_points < 3:
             raise ValueError("min_points must be >= 3")
+        if self.max_points < self.min_points:
+            raise ValueError("max_points must be >= min_points")
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,8 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
     Returns None when there are fewer than ``config.min_points`` points.
     """
     p = np.asarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
+    if p.shape[0] > config.max_points:
+        p = p[np.linspace(0, p.shape[0] - 1, config.max_points).round().astype(np.int64)]
     n = p.shape[0]
     if n < config.min_points:
         return None
@@ -78,11 +87,16 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
     depth = 1.0 / np.sqrt((vx / a) ** 2 + (vy / b) ** 2)
     c = centroid[None, :] + 0.7 * depth[:, None] * view[None, :]  # (k, 2)
     for _ in range(config.gauss_newton_steps):
-        res, jac = _residuals(p, c, cy, sy, a, b)
-        jtj = np.einsum("kni,knj->kij", jac, jac) + 1e-9 * np.eye(2)
-        jtr = np.einsum("kni,kn->ki", jac, res)
-        c = c - np.linalg.solve(jtj, jtr[:, :, None])[:, :, 0]
-    res, _ = _residuals(p, c, cy, sy, a, b)
+        res, gx, gy = _residuals(p, c, cy, sy, a, b)
+        # the 2 x 2 normal equations of every yaw, solved in closed form
+        sxx = np.sum(gx * gx, axis=1) + 1e-9
+        sxy = np.sum(gx * gy, axis=1)
+        syy = np.sum(gy * gy, axis=1) + 1e-9
+        rx = np.sum(gx * res, axis=1)
+        ry = np.sum(gy * res, axis=1)
+        det = sxx * syy - sxy * sxy
+        c = c - np.stack([(syy * rx - sxy * ry) / det, (sxx * ry - sxy * rx) / det], axis=1)
+    res, _, _ = _residuals(p, c, cy, sy, a, b)
     cost = np.mean(res * res, axis=1)
     # The centre must lie behind the contour (farther from the sensor than the points).
     behind = np.einsum("ki,i->k", c - centroid[None, :], view) > 0.0
@@ -110,8 +124,8 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
 
 def _residuals(
     p: FloatArray, c: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float
-) -> tuple[FloatArray, FloatArray]:
-    """Radial residuals ``(k, n)`` of points ``p`` ``(n, 2)`` to ellipses centred ``c`` ``(k, 2)``, and d/dc ``(k, n, 2)``."""
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Radial residuals ``(k, n)`` of points ``p`` ``(n, 2)`` to ellipses centred ``c`` ``(k, 2)``, and d/dc (x and y, ``(k, n)`` each)."""
     dx = p[None, :, 0] - c[:, 0:1]
     dy = p[None, :, 1] - c[:, 1:2]
     qx = cy[:, None] * dx + sy[:, None] * dy
@@ -123,4 +137,4 @@ def _residuals(
     # d|q|/dc = -q/|q| rotated back (rho's angular dependence neglected: Gauss-Newton on a near-circle).
     gx = -(cy[:, None] * ux - sy[:, None] * uy)
     gy = -(sy[:, None] * ux + cy[:, None] * uy)
-    return res, np.stack([gx, gy], axis=2)
+    return res, gx, gy
