@@ -74,7 +74,7 @@ def test_walk_sit_and_stand_up_are_logged_with_evidence() -> None:
         (HumanState.SITTING, HumanState.WALKING),
     ]
     assert [t.reason for t in log] == ["started", "hcrf_sit", "stood_up"]
-    assert log[0].stamp_s == pytest.approx(DT_S)  # the second frame at walking speed
+    assert log[0].stamp_s == pytest.approx(0.0)  # the first measured frame at walking speed
     sit = log[1]
     assert sit.seat_id == "chair1"
     assert sit.evidence["p_sit"] >= 0.5 and sit.evidence["seat_distance_m"] <= 1.0

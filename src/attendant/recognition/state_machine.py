@@ -72,7 +72,7 @@ class StateMachineConfig:
     use_standing: bool = True
     dwell_sit_s: float = 3.0
     dwell_max_distance_m: float = 0.8
-    start_frames: int = 2
+    start_frames: int = 1
 
     def __post_init__(self) -> None:
         if self.sit_windows < 1:
