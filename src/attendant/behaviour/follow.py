@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from attendant.types import Pose2D, Track, wrap_angle
+from attendant.validation import require_non_negative, require_positive
 from attendant.world.grid import OccupancyGrid
 
 
@@ -62,7 +63,8 @@ class FollowConfig:
     search_ring_step_m: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in (
+        require_positive(
+            self,
             "distance_m",
             "hold_radius_m",
             "walking_away_mps",
@@ -70,14 +72,8 @@ class FollowConfig:
             "search_step_deg",
             "min_distance_m",
             "search_ring_step_m",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive and finite, got {value}")
-        for name in ("release_margin_m", "direction_time_constant_s", "clearance_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0 and finite, got {value}")
+        )
+        require_non_negative(self, "release_margin_m", "direction_time_constant_s", "clearance_m")
         if not 0.0 <= self.search_max_deg <= 180.0:
             raise ValueError(f"search_max_deg must be in [0, 180], got {self.search_max_deg}")
         if self.min_distance_m > self.distance_m:

@@ -51,6 +51,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from attendant.types import FloatArray, Pose2D, wrap_angle
+from attendant.validation import require_non_negative
 from attendant.world.furniture import Seat
 from attendant.world.grid import FREE, OccupancyGrid
 
@@ -130,10 +131,7 @@ class WaitingConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive and finite, got {value}")
-        for name in ("person_radius_m", "reach_margin_m", "seed_search_radius_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0 and finite, got {value}")
+        require_non_negative(self, "person_radius_m", "reach_margin_m", "seed_search_radius_m")
         for name in ("front_left_deg", "front_right_deg"):
             value = getattr(self, name)
             if not (math.isfinite(value) and -180.0 <= value <= 180.0):

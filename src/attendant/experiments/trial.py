@@ -27,6 +27,7 @@ from attendant.system.build import build_attendant
 from attendant.system.config import MAX_SPEED_MPS, AttendantConfig
 from attendant.system.pipeline import CycleReport
 from attendant.types import FloatArray, HumanState, LockState, Pose2D
+from attendant.validation import require_positive
 from attendant.world.scenario import Scenario
 
 OUTCOMES = {
@@ -58,10 +59,7 @@ class TrialConfig:
     attendant: AttendantConfig = field(default_factory=AttendantConfig)
 
     def __post_init__(self) -> None:
-        for name in ("after_seated_s", "steady_after_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "after_seated_s", "steady_after_s")
 
 
 @dataclass(frozen=True, eq=False)

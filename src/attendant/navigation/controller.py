@@ -29,6 +29,7 @@ import numpy as np
 from attendant.navigation.collision import PredictedPerson, people_arrays
 from attendant.navigation.trajectory import Trajectory
 from attendant.types import FloatArray, Pose2D, Twist2D, wrap_angle
+from attendant.validation import require_non_negative, require_positive
 
 
 @dataclass(frozen=True)
@@ -61,26 +62,12 @@ class ControllerConfig:
     stop_margin_m: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in (
-            "max_speed_mps",
-            "max_accel_mps2",
-            "max_yaw_rate_radps",
-            "check_horizon_s",
-            "check_step_s",
-        ):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be positive, got {value}")
-        for name in (
-            "position_gain_per_s",
-            "yaw_gain_per_s",
-            "heading_min_speed_mps",
-            "robot_radius_m",
-            "stop_margin_m",
-        ):
-            value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be >= 0, got {value}")
+        require_positive(
+            self, "max_speed_mps", "max_accel_mps2", "max_yaw_rate_radps", "check_horizon_s", "check_step_s"
+        )
+        require_non_negative(
+            self, "position_gain_per_s", "yaw_gain_per_s", "heading_min_speed_mps", "robot_radius_m", "stop_margin_m"
+        )
 
 
 @dataclass(frozen=True)

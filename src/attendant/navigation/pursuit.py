@@ -22,6 +22,7 @@ import numpy as np
 
 from attendant.navigation.trajectory import Trajectory
 from attendant.types import FloatArray
+from attendant.validation import require_non_negative, require_positive
 from attendant.world.grid import OccupancyGrid
 
 
@@ -45,14 +46,8 @@ class PursuitConfig:
     clearance_m: float = 0.4
 
     def __post_init__(self) -> None:
-        for name in ("gain_per_s", "horizon_s", "step_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
-        for name in ("range_m", "clearance_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0, got {value}")
+        require_positive(self, "gain_per_s", "horizon_s", "step_s")
+        require_non_negative(self, "range_m", "clearance_m")
 
 
 def pursuit_trajectory(

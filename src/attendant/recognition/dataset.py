@@ -52,6 +52,7 @@ from attendant.sim.humans import (
     torso_outline,
 )
 from attendant.types import FloatArray, HumanState, Pose2D, Track, Twist2D, wrap_angle
+from attendant.validation import require_positive
 from attendant.world.furniture import Seat, SeatKind
 from attendant.world.scenario import Scenario, Sit, Walk
 
@@ -167,10 +168,9 @@ class DatasetConfig:
     rate_hz: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in ("pass_radius_m", "min_pass_s", "tail_s", "max_duration_s", "keep_m", "acquire_m", "rate_hz"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(
+            self, "pass_radius_m", "min_pass_s", "tail_s", "max_duration_s", "keep_m", "acquire_m", "rate_hz"
+        )
 
     def key(self) -> str:
         """A short hash of every field (part of the cache key)."""

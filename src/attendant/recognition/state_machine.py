@@ -25,7 +25,6 @@ Every transition is logged with its time, the rule that fired and the numbers it
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -35,6 +34,7 @@ from attendant.recognition.features import FeatureConfig, StateFeatures, state_f
 from attendant.recognition.hcrf import HCRF
 from attendant.recognition.online import OnlineRecognizer, RecognizerConfig, WindowScore
 from attendant.types import HumanState, Track
+from attendant.validation import require_positive
 from attendant.world.furniture import Seat
 
 
@@ -79,10 +79,7 @@ class StateMachineConfig:
             raise ValueError(f"sit_windows must be >= 1, got {self.sit_windows}")
         if self.start_frames < 1:
             raise ValueError(f"start_frames must be >= 1, got {self.start_frames}")
-        for name in ("walk_speed_mps", "stop_speed_mps", "leave_distance_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "walk_speed_mps", "stop_speed_mps", "leave_distance_m")
         if not (self.dwell_sit_s > 0 and self.dwell_max_distance_m > 0):
             raise ValueError("dwell_sit_s and dwell_max_distance_m must be positive")
         if self.stop_speed_mps >= self.walk_speed_mps:

@@ -10,16 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from attendant.types import Pose2D
-
-
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be positive and finite, got {value}")
-
-
-def _non_negative(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be >= 0 and finite, got {value}")
+from attendant.validation import require_non_negative, require_positive
 
 
 def _interval(name: str, lo_hi: tuple[float, float]) -> None:
@@ -52,11 +43,10 @@ class LaserConfig:
             raise ValueError(f"fov_rad must be in (0, 2 pi], got {self.fov_rad}")
         if self.num_beams < 2:
             raise ValueError(f"num_beams must be >= 2, got {self.num_beams}")
-        _positive("range_min_m", self.range_min_m)
-        _positive("range_max_m", self.range_max_m)
+        require_positive(self, "range_min_m", "range_max_m")
         if self.range_max_m <= self.range_min_m:
             raise ValueError("range_max_m must exceed range_min_m")
-        _non_negative("noise_sigma_m", self.noise_sigma_m)
+        require_non_negative(self, "noise_sigma_m")
         if not 0.0 <= self.dropout_probability < 1.0:
             raise ValueError(f"dropout_probability must be in [0, 1), got {self.dropout_probability}")
 
@@ -83,7 +73,7 @@ class ScannerConfig:
     def __post_init__(self) -> None:
         if not self.name:
             raise ValueError("scanner name must be non-empty")
-        _positive("height_m", self.height_m)
+        require_positive(self, "height_m")
 
 
 def default_scanners() -> tuple[ScannerConfig, ...]:
@@ -131,15 +121,15 @@ class RobotConfig:
     footprint_radius_m: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in (
+        require_positive(
+            self,
             "max_speed_mps",
             "max_accel_mps2",
             "max_decel_mps2",
             "max_yaw_rate_radps",
             "max_yaw_accel_radps2",
             "footprint_radius_m",
-        ):
-            _positive(name, getattr(self, name))
+        )
 
 
 @dataclass(frozen=True)
@@ -162,13 +152,13 @@ class OdometryNoiseConfig:
     scale_bias_sigma: float = 0.01
 
     def __post_init__(self) -> None:
-        for name in (
+        require_non_negative(
+            self,
             "translation_noise_m2_per_m",
             "rotation_noise_rad2_per_rad",
             "rotation_noise_rad2_per_m",
             "scale_bias_sigma",
-        ):
-            _non_negative(name, getattr(self, name))
+        )
 
 
 @dataclass(frozen=True)
@@ -200,7 +190,8 @@ class HumanConfig:
     def __post_init__(self) -> None:
         for name in ("speed_range_mps", "body_scale_range", "step_frequency_range_hz", "leg_radius_range_m"):
             _interval(name, getattr(self, name))
-        for name in (
+        require_positive(
+            self,
             "torso_width_m",
             "torso_depth_m",
             "leg_spacing_m",
@@ -212,8 +203,7 @@ class HumanConfig:
             "turn_in_place_radps",
             "shuffle_speed_mps",
             "waypoint_tolerance_m",
-        ):
-            _positive(name, getattr(self, name))
+        )
         if self.torso_vertices < 8:
             raise ValueError(f"torso_vertices must be >= 8, got {self.torso_vertices}")
 
@@ -233,7 +223,7 @@ class SimConfig:
     humans: HumanConfig = field(default_factory=HumanConfig)
 
     def __post_init__(self) -> None:
-        _positive("rate_hz", self.rate_hz)
+        require_positive(self, "rate_hz")
 
     @property
     def dt_s(self) -> float:

@@ -21,6 +21,7 @@ from attendant.sim.env import GroundTruth
 from attendant.sim.lidar import grid_boundary_segments
 from attendant.sim.shapes import polygon_segments
 from attendant.types import Twist2D, wrap_angle
+from attendant.validation import require_non_negative, require_positive
 from attendant.world.scenario import Scenario
 
 SPEED_FACTORS = (1.0, 0.6, 0.3, 0.1, 0.0)
@@ -44,14 +45,10 @@ class FollowerConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
 
     def __post_init__(self) -> None:
-        for name in ("follow_distance_m", "stop_distance_m", "gain_per_s", "yaw_gain_per_s", "person_radius_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
-        for name in ("lookahead_s", "safety_margin_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0, got {value}")
+        require_positive(
+            self, "follow_distance_m", "stop_distance_m", "gain_per_s", "yaw_gain_per_s", "person_radius_m"
+        )
+        require_non_negative(self, "lookahead_s", "safety_margin_m")
 
 
 class GroundTruthFollower:

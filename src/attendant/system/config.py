@@ -8,7 +8,6 @@ without touching code. Unknown keys are errors naming the file and the key.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ from attendant.system.watchdog import WatchdogConfig
 from attendant.tracking.lock import LockConfig
 from attendant.tracking.motion import MotionConfig
 from attendant.tracking.tracker import TrackerConfig
+from attendant.validation import require_non_negative
 
 MAX_SPEED_MPS = 1.5
 """Robot speed limit of the default configuration: above the fastest walker (1.4 m/s)."""
@@ -131,7 +131,8 @@ class AttendantConfig:
             raise ValueError(f"goal_search_step_m must be positive, got {self.goal_search_step_m}")
         if self.safety_beams_per_scan < 1:
             raise ValueError(f"safety_beams_per_scan must be >= 1, got {self.safety_beams_per_scan}")
-        for name in (
+        require_non_negative(
+            self,
             "decide_period_s",
             "replan_period_s",
             "goal_change_m",
@@ -145,10 +146,7 @@ class AttendantConfig:
             "follow_lead_max_m",
             "goal_search_radius_m",
             "person_points_radius_m",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be >= 0, got {value}")
+        )
         if self.arrive_release_m < self.arrive_radius_m:
             raise ValueError("arrive_release_m must be at least arrive_radius_m (hysteresis)")
 

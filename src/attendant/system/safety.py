@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.types import FloatArray, Pose2D, Track, Twist2D
+from attendant.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -63,9 +64,7 @@ class SeparationConfig:
     obstacle_window_m: float = 0.8
 
     def __post_init__(self) -> None:
-        for name, value in vars(self).items():
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, *vars(self))
 
 
 def limit_closing_speed(

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from attendant.types import LaserScan, Odometry
+from attendant.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -25,10 +26,7 @@ class WatchdogConfig:
     required_frames: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        for name in ("max_scan_age_s", "max_odom_age_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "max_scan_age_s", "max_odom_age_s")
 
 
 @dataclass(frozen=True)

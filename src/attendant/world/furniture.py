@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.types import FloatArray, Pose2D
+from attendant.validation import require_positive
 
 
 class SeatKind(enum.Enum):
@@ -49,10 +50,7 @@ class Seat:
     leg_radius_m: float = 0.02
 
     def __post_init__(self) -> None:
-        for name in ("width_m", "depth_m", "seat_height_m", "leg_radius_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "width_m", "depth_m", "seat_height_m", "leg_radius_m")
         if not (math.isfinite(self.backrest_height_m) and self.backrest_height_m >= 0):
             raise ValueError(f"backrest_height_m must be >= 0, got {self.backrest_height_m}")
 

@@ -58,6 +58,7 @@ from attendant.io.ros2.node import Node, NodeConfig
 from attendant.io.ros2.qos import QosProfile
 from attendant.io.ros2.stack import Localizing, Stack, StackFactory, StackOutput
 from attendant.types import LaserScan, Odometry, Pose2D, Twist2D
+from attendant.validation import require_positive
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
 
@@ -107,10 +108,7 @@ class AttendantNodeConfig:
     def __post_init__(self) -> None:
         if not self.scan_topics or len(set(self.scan_topics)) != len(self.scan_topics):
             raise ValueError(f"scan_topics must be unique and non-empty, got {self.scan_topics}")
-        for name in ("frame_window_s", "input_timeout_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "frame_window_s", "input_timeout_s")
         if self.max_beams < 1:
             raise ValueError(f"max_beams must be >= 1, got {self.max_beams}")
         p = self.initial_pose

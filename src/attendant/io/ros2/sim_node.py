@@ -42,6 +42,7 @@ from attendant.io.ros2.node import Node, NodeConfig, Publisher
 from attendant.io.ros2.qos import QosProfile
 from attendant.sim import GroundTruth, Observation, SimConfig, SimEnv
 from attendant.types import Twist2D
+from attendant.validation import require_positive
 from attendant.world.scenario import Scenario
 
 LOG = logging.getLogger("attendant.ros2.sim")
@@ -84,10 +85,7 @@ class SimNodeConfig:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.rate_factor) and self.rate_factor > 0):
             raise ValueError(f"rate_factor must be positive, got {self.rate_factor}")
-        for name in ("cmd_timeout_s", "first_answer_timeout_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, "cmd_timeout_s", "first_answer_timeout_s")
         if self.duration_s is not None and not (math.isfinite(self.duration_s) and self.duration_s > 0):
             raise ValueError(f"duration_s must be positive, got {self.duration_s}")
 
