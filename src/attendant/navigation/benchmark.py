@@ -36,8 +36,7 @@ import numpy as np
 from attendant.navigation.arrival_field import ArrivalField, ArrivalFieldConfig, arrival_time_field
 from attendant.navigation.collision import CollisionChecker, PredictedPerson
 from attendant.navigation.errors import PlanningError
-from attendant.navigation.motion import pursue_polyline
-from attendant.navigation.planner import KinodynamicPlanner, PlannerConfig, trajectory_from_samples
+from attendant.navigation.planner import KinodynamicPlanner, PlannerConfig, pursuit_timing
 from attendant.navigation.trajectory import Trajectory
 from attendant.types import FloatArray, Pose2D, Twist2D
 from attendant.world.grid import OccupancyGrid
@@ -193,23 +192,7 @@ def pursue_timing(
     start: Pose2D, polyline: FloatArray, cfg: PlannerConfig, max_time_s: float, lookahead_m: float
 ) -> Trajectory | None:
     """Time a geometric path ``(M, 2)`` from rest by the planner's pure-pursuit rollout, or None if it stalls."""
-    p0 = np.array([start.x_m, start.y_m])
-    pos, vel, reached = pursue_polyline(
-        p0,
-        np.zeros(2),
-        polyline,
-        cfg.integration_step_s,
-        math.ceil(max_time_s / cfg.integration_step_s),
-        cfg.max_speed_mps,
-        cfg.max_accel_mps2,
-        cfg.brake_mps2,
-        lookahead_m,
-        cfg.goal_tolerance_m,
-        cfg.goal_speed_mps,
-    )
-    if not reached:
-        return None
-    return trajectory_from_samples(p0, np.zeros(2), pos, vel, cfg.integration_step_s)
+    return pursuit_timing(cfg, np.array([start.x_m, start.y_m]), np.zeros(2), polyline, max_time_s, lookahead_m)
 
 
 def stop_and_go_timing(polyline: FloatArray, cfg: PlannerConfig) -> Trajectory:

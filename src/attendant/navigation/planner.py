@@ -268,6 +268,33 @@ def trajectory_from_samples(
     return Trajectory(t, p[:, 0].copy(), p[:, 1].copy(), v[:, 0].copy(), v[:, 1].copy())
 
 
+def pursuit_timing(
+    cfg: PlannerConfig, p0: FloatArray, v0: FloatArray, polyline: FloatArray, max_time_s: float, lookahead_m: float
+) -> Trajectory | None:
+    """The pure-pursuit rollout along ``polyline`` ``(M, 2)`` from ``(p0, v0)`` under ``cfg``'s limits.
+
+    Stepped every ``cfg.integration_step_s`` for at most ``max_time_s``; None when it does not
+    come to rest at the polyline's end within that time.
+    """
+    steps = math.ceil(max_time_s / cfg.integration_step_s)
+    pos, vel, reached = pursue_polyline(
+        p0,
+        v0,
+        polyline,
+        cfg.integration_step_s,
+        steps,
+        cfg.max_speed_mps,
+        cfg.max_accel_mps2,
+        cfg.brake_mps2,
+        lookahead_m,
+        cfg.goal_tolerance_m,
+        cfg.goal_speed_mps,
+    )
+    if not reached:
+        return None
+    return trajectory_from_samples(p0, v0, pos, vel, cfg.integration_step_s)
+
+
 def segment_clear(a: FloatArray, b: FloatArray, checker: CollisionChecker, step_m: float) -> bool:
     """Whether points every ``step_m`` from ``a`` to ``b`` (both ``(2,)``) have the checker's map clearance."""
     n = max(2, math.ceil(float(np.hypot(*(b - a))) / step_m) + 1)
@@ -491,28 +518,6 @@ class KinodynamicPlanner:
     def _valid(self, traj: Trajectory, checker: CollisionChecker) -> bool:
         return bool(np.all(checker.valid(traj.positions[1:], traj.t_s[1:])))
 
-    def _pursue(
-        self, p0: FloatArray, v0: FloatArray, polyline: FloatArray, max_time_s: float, lookahead_m: float
-    ) -> Trajectory | None:
-        cfg = self.cfg
-        steps = math.ceil(max_time_s / cfg.integration_step_s)
-        pos, vel, reached = pursue_polyline(
-            p0,
-            v0,
-            polyline,
-            cfg.integration_step_s,
-            steps,
-            cfg.max_speed_mps,
-            cfg.max_accel_mps2,
-            cfg.brake_mps2,
-            lookahead_m,
-            cfg.goal_tolerance_m,
-            cfg.goal_speed_mps,
-        )
-        if not reached:
-            return None
-        return trajectory_from_samples(p0, v0, pos, vel, cfg.integration_step_s)
-
     def _warm_candidate(
         self, p0: FloatArray, v0: FloatArray, goal_xy: FloatArray, checker: CollisionChecker
     ) -> Trajectory | None:
@@ -531,12 +536,12 @@ class KinodynamicPlanner:
         # The old tail blended onto the current state, and the shortcut tail re-timed: the faster
         # valid one; if neither is valid, the whole tail followed closely.
         found = [t for t in (self._reuse_tail(prev, nearest, p0, v0, goal_xy, checker),) if t is not None]
-        short = self._pursue(p0, v0, self._tighten(tail, checker), max_time, self.cfg.lookahead_m)
+        short = pursuit_timing(self.cfg, p0, v0, self._tighten(tail, checker), max_time, self.cfg.lookahead_m)
         if short is not None and self._valid(short, checker):
             found.append(short)
         if not found:
             dense = np.vstack([p0[None, :], pts[nearest + 1 :], goal_xy[None, :]])
-            close = self._pursue(p0, v0, dense, max_time, 0.5 * self.cfg.lookahead_m)
+            close = pursuit_timing(self.cfg, p0, v0, dense, max_time, 0.5 * self.cfg.lookahead_m)
             if close is not None and self._valid(close, checker):
                 found.append(close)
         return min(found, key=lambda t: t.duration_s) if found else None
@@ -603,7 +608,7 @@ class KinodynamicPlanner:
         wp = np.vstack([pts[:-1:stride], goal_xy[None, :]])
         poly = self._tighten(wp, checker)
         for lookahead in (self.cfg.lookahead_m, 0.5 * self.cfg.lookahead_m):
-            refined = self._pursue(p0, v0, poly, 1.5 * traj.duration_s + 2.0, lookahead)
+            refined = pursuit_timing(self.cfg, p0, v0, poly, 1.5 * traj.duration_s + 2.0, lookahead)
             if refined is not None and self._valid(refined, checker):
                 return refined
         return None
