@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from attendant.behaviour.actions import seated_pose
 from attendant.behaviour.waiting_position import WaitingPosition
@@ -149,12 +150,12 @@ def _open_recording(path: Path, scenario: Scenario) -> RunRecorder:
     return recorder
 
 
-def _steady_median(stamps_s: list[float], distances_m: list[float], after_s: float) -> float:
-    """Median of the distances from ``after_s`` after the first walking frame on (NaN if none)."""
-    if not stamps_s:
+def _steady_median(stamps_s: ArrayLike, distances_m: ArrayLike, after_s: float) -> float:
+    """Median of the distances ``(N,)`` from ``after_s`` after the first walking frame on (NaN if none)."""
+    t = np.asarray(stamps_s, dtype=np.float64)
+    if not t.size:
         return math.nan
-    t = np.asarray(stamps_s)
-    late = np.asarray(distances_m)[t >= t[0] + after_s]
+    late = np.asarray(distances_m, dtype=np.float64)[t >= t[0] + after_s]
     return float(np.median(late)) if late.size else math.nan
 
 
@@ -190,8 +191,6 @@ def run_trial(
     est: list[tuple[float, float]] = []
     states: list[HumanState] = []
     cycle_ms: list[float] = []
-    walking_d: list[float] = []
-    walking_t: list[float] = []
     sat_at: float | None = None
     arrived_at: float | None = None
     recognised_at: float | None = None
@@ -226,9 +225,6 @@ def run_trial(
             if report.target is not None and report.robot_pose is not None:
                 others = tuple(t.pose for t in report.tracks if t.track_id != report.target.track_id)
                 waiting_scene = (seated_pose(report.target, scenario.seats), others, report.robot_pose)
-        if truth.target.state is HumanState.WALKING:
-            walking_d.append(math.dist((truth.robot.x_m, truth.robot.y_m), (float(txy[0]), float(txy[1]))))
-            walking_t.append(truth.stamp_s)
         if sat_at is None and truth.target.state is HumanState.WALKING:
             arrived_at = truth.stamp_s  # the last walking frame before the seat: arrival
         if sat_at is None and truth.target.state is HumanState.SITTING:
@@ -252,6 +248,8 @@ def run_trial(
         settle_from_s=recognised_at,
     )
     measures = trial_measures(log, cfg.metrics)
+    walking = np.array([state is HumanState.WALKING for state in log.target_state], dtype=bool)
+    walking_d = np.hypot(*(log.robot_xy_m - log.target_xy_m)[walking].T)
     moving = bool(np.hypot(*(log.robot_xy_m[-1] - log.robot_xy_m[-min(len(log.robot_xy_m), 40)])) > 0.05)
     if measures["collisions"] > 0:
         outcome = "collision"
@@ -282,8 +280,8 @@ def run_trial(
         sat_at_s=sat_at,
         arrived_at_s=arrived_at if sat_at is not None else None,
         recognised_at_s=recognised_at,
-        follow_distance_m=float(np.median(walking_d)) if walking_d else math.nan,
-        follow_distance_steady_m=_steady_median(walking_t, walking_d, cfg.steady_after_s),
+        follow_distance_m=float(np.median(walking_d)) if walking_d.size else math.nan,
+        follow_distance_steady_m=_steady_median(log.stamps_s[walking], walking_d, cfg.steady_after_s),
         cycle_ms=np.asarray(cycle_ms, dtype=np.float64),
         sim_s=float(log.stamps_s[-1]) if log.stamps_s.size else 0.0,
         wall_s=wall,

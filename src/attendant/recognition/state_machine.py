@@ -137,8 +137,7 @@ class StateMachine:
             self._fast_frames = self._fast_frames + 1 if fast else 0
             if self._fast_frames >= self.config.start_frames:
                 evidence = {"speed_mps": features.speed_mps, "frames": float(self._fast_frames)}
-                self._log.append(Transition(features.stamp_s, self.state, HumanState.WALKING, "started", evidence))
-                self.state = HumanState.WALKING
+                self._go(features.stamp_s, HumanState.WALKING, "started", evidence)
         score = self.recognizer.update(features)
         if score is None:
             return self.state
@@ -147,10 +146,13 @@ class StateMachine:
             self._decide(score)
         return self.state
 
-    def _go(self, score: WindowScore, to_state: HumanState, reason: str, evidence: dict[str, float]) -> None:
-        seat = score.seat_id if to_state is HumanState.SITTING else self.seat_id
-        self._log.append(Transition(score.stamp_s, self.state, to_state, reason, evidence, seat))
-        self.seat_id = score.seat_id if to_state is HumanState.SITTING else None
+    def _go(
+        self, stamp_s: float, to_state: HumanState, reason: str, evidence: dict[str, float], seat_id: str | None = None
+    ) -> None:
+        """Log and make the transition at ``stamp_s``; ``seat_id``: the seat sat on, when entering SITTING."""
+        seat = seat_id if to_state is HumanState.SITTING else self.seat_id
+        self._log.append(Transition(stamp_s, self.state, to_state, reason, evidence, seat))
+        self.seat_id = seat_id if to_state is HumanState.SITTING else None
         self.state = to_state
 
     def _decide(self, score: WindowScore) -> None:
@@ -161,7 +163,7 @@ class StateMachine:
             growth = float(dists[-1] - np.min(dists))
             if speeds[-1] >= cfg.walk_speed_mps and growth >= cfg.leave_distance_m:
                 self._go(
-                    score,
+                    score.stamp_s,
                     HumanState.WALKING,
                     "stood_up",
                     {"speed_mps": float(speeds[-1]), "distance_growth_m": growth, "seat_distance_m": float(dists[-1])},
@@ -169,10 +171,11 @@ class StateMachine:
             return
         if score.sit_streak >= cfg.sit_windows:
             self._go(
-                score,
+                score.stamp_s,
                 HumanState.SITTING,
                 "hcrf_sit",
                 {"p_sit": score.p_sit, "windows": float(score.sit_streak), "seat_distance_m": float(dists[-1])},
+                score.seat_id,
             )
             return
         moving = mean_speed >= cfg.walk_speed_mps
@@ -180,19 +183,20 @@ class StateMachine:
         evidence = {"mean_speed_mps": mean_speed, "max_speed_mps": float(np.max(speeds)), "p_sit": score.p_sit}
         if self.state is HumanState.INITIAL:
             if moving or (stopped and not cfg.use_standing):
-                self._go(score, HumanState.WALKING, "moving" if moving else "stopped", evidence)
+                self._go(score.stamp_s, HumanState.WALKING, "moving" if moving else "stopped", evidence)
             elif stopped:
-                self._go(score, HumanState.STANDING, "stopped", evidence)
+                self._go(score.stamp_s, HumanState.STANDING, "stopped", evidence)
         elif self.state is HumanState.WALKING:
             if stopped and cfg.use_standing:
-                self._go(score, HumanState.STANDING, "stopped", evidence)
+                self._go(score.stamp_s, HumanState.STANDING, "stopped", evidence)
         elif self.state is HumanState.STANDING and moving:
-            self._go(score, HumanState.WALKING, "moving", evidence)
+            self._go(score.stamp_s, HumanState.WALKING, "moving", evidence)
         if self.state is HumanState.STANDING and stopped and float(dists[-1]) <= cfg.dwell_max_distance_m:
             if self._dwell_since_s is None:
                 self._dwell_since_s = score.stamp_s
             elif score.stamp_s - self._dwell_since_s >= cfg.dwell_sit_s:
                 dwell = {"dwell_s": score.stamp_s - self._dwell_since_s, "seat_distance_m": float(dists[-1])}
-                self._go(score, HumanState.SITTING, "dwell_at_seat", {**dwell, "p_sit": score.p_sit})
+                evidence = {**dwell, "p_sit": score.p_sit}
+                self._go(score.stamp_s, HumanState.SITTING, "dwell_at_seat", evidence, score.seat_id)
         else:
             self._dwell_since_s = None
