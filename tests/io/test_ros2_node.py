@@ -294,3 +294,13 @@ def test_a_scan_after_its_frame_ran_joins_the_next_frame_instead_of_answering_it
     assert [(n, t) for n, _, t in stack.calls] == [(2, 1.0), (1, 1.025), (2, 1.05)]
     assert answers == [1_000_000_000, 1_025_000_000, 1_050_000_000]
     assert node.summary.late_scans == 1 and node.summary.partial_frames == 1
+
+
+def test_ros2_run_rejects_a_bad_stack_config_at_start(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from attendant.cli import main
+
+    bad = tmp_path / "stack.yaml"
+    bad.write_text("pursuit:\n  gain_per_s: -1\n")
+    assert main(["ros2", "run", "--config", str(bad), "--duration", "1"]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "pursuit" in err and "gain_per_s" in err

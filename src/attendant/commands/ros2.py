@@ -246,6 +246,11 @@ def _run_run(args: argparse.Namespace) -> int:
     scenario = _load_scenario(args.scenario) if args.scenario else None
     if args.config is not None and not args.config.exists():
         raise AttendantError(f"{args.config}: no such configuration file")
+    if args.config is not None and (args.stack or DEFAULT_STACK) == DEFAULT_STACK:
+        # the default stack is built only once the map arrives: check its file now, not then
+        from attendant.system.config import load_config
+
+        load_config(args.config)
     from attendant.types import Pose2D
 
     initial = Pose2D(*args.initial_pose) if args.initial_pose is not None else None
