@@ -434,9 +434,9 @@ class Attendant:
     def _pursue(self, frame: _Frame, decided_s: float, goal: Pose2D | None) -> tuple[Twist2D, str] | None:
         """The follow command by pursuit of the moving follow goal, or None when the planner is needed.
 
-        Used when the target is measured (not coasting), the follow goal is within ``pursuit.range_m``, the straight way to it keeps
-        ``pursuit.clearance_m`` from the map, and the controller's stop check finds the next
-        second of the pursuit clear; otherwise (a wall or a person between, or far away) the
+        Used when the target is measured (not coasting), the follow goal is within
+        ``pursuit.range_m``, the straight way to it keeps ``pursuit.clearance_m`` from the map,
+        and the controller's stop check finds the next second of the pursuit clear; otherwise (a wall or a person between, or far away) the
         planner finds the way. The goal, decided at ``decided_s``, is carried forward at the
         target's velocity to now. See :mod:`attendant.navigation.pursuit`.
         """

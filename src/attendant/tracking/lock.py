@@ -32,9 +32,9 @@ moves to it once it moves on as the target was moving ``identity_lookback_s`` be
 ``identity_speed_change_mps`` of that velocity, and nearer the constant-velocity prediction
 from then) while the target's track has lost that velocity: by ``identity_stop_change_mps``
 for a newborn, or by coming to stand within ``identity_swap_radius_m`` of where the standing
-one stood (the two swapped places), for ``identity_updates`` updates in a row. A target who stops, turns or sits keeps the lock: the
-other then does not move as the target did; a companion walking beside the target is not
-watched (neither newborn nor standing).
+one stood (the two swapped places), for ``identity_updates`` updates in a row. A target who
+stops, turns or sits keeps the lock: the other then does not move as the target did; a
+companion walking beside the target is not watched (neither newborn nor standing).
 """
 
 from __future__ import annotations
