@@ -72,3 +72,30 @@ def test_adaptive_trial_goes_to_the_waiting_position_and_follow_only_does_not() 
     assert with_.measures["final_bearing_error_deg"] < 20.0  # front-left or front-right
     assert with_.measures["face_time_s"] < 1.0  # it passes the face, it does not stand there
     assert with_.outcome == "settled"  # and stands still there, not hunting round the goal
+
+
+def _fast_walker_gap(filter_s: float) -> tuple[float, float]:
+    """Mean robot speed over 2-5 s (m/s) and the distance at 5 s (m) behind a 1.3 m/s walker."""
+    scenario = load_scenario(resolve_scenario("scenario1"))
+    scenario = dataclasses.replace(scenario, target=dataclasses.replace(scenario.target, speed_mps=1.3))
+    cfg = AttendantConfig(velocity_filter_s=filter_s)
+    env = SimEnv(scenario, sim_config_for(cfg))
+    obs = env.reset(0)
+    att = build_attendant(scenario.grid, scenario.seats, cfg, scenario.robot_start, seed=0)
+    speeds, distances = [], []
+    for _ in range(int(5.0 / env.dt_s)):
+        report = att.cycle(obs.scans, obs.odometry, obs.stamp_s)
+        obs, truth = env.step(report.cmd)
+        speeds.append(math.hypot(truth.robot_twist.vx_mps, truth.robot_twist.vy_mps))
+        distances.append(truth.robot.distance_to(truth.target.pose))
+    return float(np.mean(speeds[80:])), distances[-1]
+
+
+def test_a_fast_walker_is_caught_up_with_despite_noisy_odometry() -> None:
+    # odometry's velocity is a 25 ms pose difference (about 0.2 m/s of noise here); commands
+    # that start from it follow the noise and the robot never holds the speed it needs
+    speed, gap = _fast_walker_gap(0.1)
+    raw_speed, raw_gap = _fast_walker_gap(0.0)
+    assert speed > 1.42  # close to its 1.5 m/s limit while it catches up
+    assert gap < 1.25
+    assert raw_gap > gap + 0.1 and raw_speed < speed

@@ -68,7 +68,8 @@ class AttendantConfig:
         safety_beams_per_scan: beams of each scan the controller's stop check looks at
             (360 of a UTM-30LX's 1081: a point every 0.75 deg, 2.6 cm apart at 2 m).
         velocity_mismatch_mps: plans start from the last command unless odometry's velocity
-            differs from it by more than this (m/s).
+            (low-passed) differs from it by more than this (m/s).
+        velocity_filter_s: time constant of that low-pass filter (s; 0: none).
         localize: run Monte Carlo localisation; False trusts odometry from the initial pose
             (for maps that do not match the world).
         tracker: the tracker, in the map frame, with the process noise raised to 1.5 m/s^2 so
@@ -99,6 +100,7 @@ class AttendantConfig:
     target_radius_m: float = 0.0
     person_radius_m: float = 0.3
     velocity_mismatch_mps: float = 0.3
+    velocity_filter_s: float = 0.1
     safety_beams_per_scan: int = 360
     person_points_radius_m: float = 0.6
     follow_lead_max_m: float = 0.8
@@ -143,6 +145,7 @@ class AttendantConfig:
             "target_radius_m",
             "person_radius_m",
             "velocity_mismatch_mps",
+            "velocity_filter_s",
             "follow_lead_max_m",
             "goal_search_radius_m",
             "person_points_radius_m",

@@ -203,6 +203,7 @@ class Attendant:
         self._last_stamp_s = -math.inf
         self._state = HumanState.INITIAL
         self._last_cmd = STOP
+        self._odom_velocity = np.zeros(2)  # low-passed odometry velocity, odom frame (m/s)
         self._decided: _Decided | None = None
         self._plan_error = ""
         self._plan_retry_s = -math.inf
@@ -231,6 +232,7 @@ class Attendant:
             return self._stopped(stamp_s, reason)
         dt_s = stamp_s - self._last_stamp_s if math.isfinite(self._last_stamp_s) else 0.025
         self._last_stamp_s = stamp_s
+        self._filter_velocity(odometry, dt_s)
         pose = self._localize(odometry, scans)
         if pose is None:
             return self._stopped(stamp_s, "localisation failed")
@@ -366,7 +368,7 @@ class Attendant:
             self.planner.reset()
             return self._guard(STOP, "", frame)
         goal = self._reachable_goal(goal, people)
-        velocity = self._reference_velocity(frame.odometry.twist)
+        velocity = self._reference_velocity(frame.odometry)
         moved = self._plan_goal is None or self._plan_goal.distance_to(goal) > cfg.goal_change_m
         due = stamp_s - max(self._plan_stamp_s, self._plan_retry_s) >= cfg.replan_period_s
         if moved or due:
@@ -460,7 +462,7 @@ class Attendant:
         self._plan_goal = None  # back to the planner: plan at once
         self.planner.reset()
         heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
-        velocity = self._reference_velocity(frame.odometry.twist)
+        velocity = self._reference_velocity(frame.odometry)
         out = self.controller.command(reference, 0.0, pose, velocity, max(frame.dt_s, 1e-3), points, people, heading)
         return self._guard(out.twist, out.reason if out.blocked else "", frame)
 
@@ -574,14 +576,33 @@ class Attendant:
         i = int(np.argmax(ok))  # candidates are ordered by distance from the goal
         return goal if i == 0 else Pose2D(float(pts[i, 0]), float(pts[i, 1]), goal.yaw_rad)
 
-    def _reference_velocity(self, measured: Twist2D) -> Twist2D:
+    def _filter_velocity(self, odometry: Odometry, dt_s: float) -> None:
+        """Low-pass odometry's velocity (in the odom frame, time constant ``velocity_filter_s``).
+
+        Odometry's velocity is a pose difference over one 25 ms step: its noise (about
+        0.2 m/s in the simulator's default odometry) would otherwise switch the reference
+        between the last command and noise, and the acceleration limit would follow the noise.
+        """
+        tw = odometry.twist
+        if not (math.isfinite(tw.vx_mps) and math.isfinite(tw.vy_mps) and math.isfinite(odometry.pose.yaw_rad)):
+            return
+        c, s = math.cos(odometry.pose.yaw_rad), math.sin(odometry.pose.yaw_rad)
+        measured = np.array([c * tw.vx_mps - s * tw.vy_mps, s * tw.vx_mps + c * tw.vy_mps])
+        tau = self.config.velocity_filter_s
+        alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-max(dt_s, 0.0) / tau)
+        self._odom_velocity = self._odom_velocity + alpha * (measured - self._odom_velocity)
+
+    def _reference_velocity(self, odometry: Odometry) -> Twist2D:
         """The base velocity plans and commands start from (base frame).
 
         The last command, which the base tracks within its acceleration limit, is steadier
-        than odometry's noisy velocity; when the two disagree by more than
-        ``velocity_mismatch_mps`` (after a stop the base is still braking, or it was
-        pushed) the measured one is used.
+        than odometry's noisy velocity; when it and odometry's low-passed velocity disagree
+        by more than ``velocity_mismatch_mps`` (after a stop the base is still braking, or
+        it was pushed) the low-passed measured velocity is used.
         """
+        cy, sy = math.cos(odometry.pose.yaw_rad), math.sin(odometry.pose.yaw_rad)
+        vx, vy = float(self._odom_velocity[0]), float(self._odom_velocity[1])
+        measured = Twist2D(cy * vx + sy * vy, -sy * vx + cy * vy, odometry.twist.wz_radps)
         c = self._last_cmd
         gap = math.hypot(c.vx_mps - measured.vx_mps, c.vy_mps - measured.vy_mps)
         return c if gap <= self.config.velocity_mismatch_mps else measured
