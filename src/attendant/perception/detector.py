@@ -291,27 +291,26 @@ class PeopleDetector:
     def _torso_yaw(
         self, waist: list[tuple[Pose2D, FloatArray, NDArray[np.int64]]], x: float, y: float
     ) -> tuple[float | None, float | None]:
-        """Body yaw (base frame, modulo pi) and its std from the waist contour nearest ``(x, y)``."""
-        best: tuple[float, float] | None = None
-        best_n = 0
+        """Body yaw (base frame, modulo pi) and its std from the waist contour nearest ``(x, y)``.
+
+        Of the waist scans, the one whose cluster near ``(x, y)`` has the most points is fitted
+        (the fuller view of the torso); if that fit fails, the next fullest.
+        """
         r = self.config.torso_search_radius_m
+        views: list[tuple[int, Pose2D, FloatArray]] = []
         for mount, pts, ids in waist:
             near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) < r
-            if int(near.sum()) < max(best_n, self.config.torso.min_points):
+            if int(near.sum()) < self.config.torso.min_points:
                 continue
             # Keep the cluster holding most of the nearby points (the torso, not a wall behind it).
             cluster = int(np.bincount(ids[near]).argmax())
             sel = near & (ids == cluster)
-            local = mount.inverse().transform_points(pts[sel])
-            fit = fit_torso(local, self.config.torso)
-            if fit is None:
-                continue
-            best_n = int(sel.sum())
-            yaw = (fit.yaw_rad + mount.yaw_rad + math.pi / 2) % math.pi - math.pi / 2
-            best = (yaw, fit.yaw_std_rad)
-        if best is None:
-            return None, None
-        return best
+            views.append((int(sel.sum()), mount, pts[sel]))
+        for _, mount, contour in sorted(views, key=lambda v: -v[0]):
+            fit = fit_torso(mount.inverse().transform_points(contour), self.config.torso)
+            if fit is not None:
+                return (fit.yaw_rad + mount.yaw_rad + math.pi / 2) % math.pi - math.pi / 2, fit.yaw_std_rad
+        return None, None
 
 
 def default_model_path() -> Path:

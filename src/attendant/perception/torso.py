@@ -88,12 +88,11 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
     c = centroid[None, :] + 0.7 * depth[:, None] * view[None, :]  # (k, 2)
     for _ in range(config.gauss_newton_steps):
         res, gx, gy = _residuals(p, c, cy, sy, a, b)
-        # the 2 x 2 normal equations of every yaw, solved in closed form
-        sxx = np.sum(gx * gx, axis=1) + 1e-9
-        sxy = np.sum(gx * gy, axis=1)
-        syy = np.sum(gy * gy, axis=1) + 1e-9
-        rx = np.sum(gx * res, axis=1)
-        ry = np.sum(gy * res, axis=1)
+        # the 2 x 2 normal equations of every yaw (all their sums in one product), solved in closed form
+        g = np.stack((gx, gy, res))
+        m = np.einsum("ikn,jkn->kij", g, g)
+        sxx, sxy, syy = m[:, 0, 0] + 1e-9, m[:, 0, 1], m[:, 1, 1] + 1e-9
+        rx, ry = m[:, 0, 2], m[:, 1, 2]
         det = sxx * syy - sxy * sxy
         c = c - np.stack([(syy * rx - sxy * ry) / det, (sxx * ry - sxy * rx) / det], axis=1)
     res, _, _ = _residuals(p, c, cy, sy, a, b)
@@ -125,16 +124,19 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
 def _residuals(
     p: FloatArray, c: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Radial residuals ``(k, n)`` of points ``p`` ``(n, 2)`` to ellipses centred ``c`` ``(k, 2)``, and d/dc (x and y, ``(k, n)`` each)."""
+    """Radial residuals ``(k, n)`` of points ``p`` ``(n, 2)`` to ellipses centred ``c`` ``(k, 2)``, and d/dc (x and y, ``(k, n)`` each).
+
+    With ``q = R(-yaw) (p - c)`` the ellipse radius along ``q`` is ``|q| / e``, where
+    ``e = |(q_x / a, q_y / b)|``, so the residual is ``|q| (1 - 1 / e)``; ``|q| = |p - c|``.
+    The derivative of ``|q|`` by ``c`` is ``-(p - c) / |p - c|`` (rho's angular dependence
+    neglected: Gauss-Newton on a near-circle).
+    """
     dx = p[None, :, 0] - c[:, 0:1]
     dy = p[None, :, 1] - c[:, 1:2]
-    qx = cy[:, None] * dx + sy[:, None] * dy
-    qy = -sy[:, None] * dx + cy[:, None] * dy
-    d = np.sqrt(qx * qx + qy * qy) + 1e-12
-    ux, uy = qx / d, qy / d
-    rho = 1.0 / np.sqrt((ux / a) ** 2 + (uy / b) ** 2)
-    res = d - rho
-    # d|q|/dc = -q/|q| rotated back (rho's angular dependence neglected: Gauss-Newton on a near-circle).
-    gx = -(cy[:, None] * ux - sy[:, None] * uy)
-    gy = -(sy[:, None] * ux + cy[:, None] * uy)
-    return res, gx, gy
+    d = np.sqrt(dx * dx + dy * dy) + 1e-12
+    cyc, syc = cy[:, None], sy[:, None]
+    qx = (cyc * dx + syc * dy) * (1.0 / a)
+    qy = (cyc * dy - syc * dx) * (1.0 / b)
+    res = d - d / np.sqrt(qx * qx + qy * qy)
+    inv = -1.0 / d
+    return res, dx * inv, dy * inv
