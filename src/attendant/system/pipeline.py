@@ -27,6 +27,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from attendant.behaviour.actions import ActionKind, ActionSelector, AttendMemory, Scene
 from attendant.behaviour.waiting_position import WaitingPosition
@@ -34,7 +35,7 @@ from attendant.io.ros2.stack import StackOutput
 from attendant.navigation.collision import PredictedPerson
 from attendant.navigation.controller import TrajectoryController, path_blocked
 from attendant.navigation.errors import NavigationError, PlanningError
-from attendant.navigation.localization import MonteCarloLocalizer, scan_endpoints_base
+from attendant.navigation.localization import MonteCarloLocalizer
 from attendant.navigation.planner import KinodynamicPlanner
 from attendant.navigation.pursuit import pursuit_trajectory, segment_clear
 from attendant.navigation.trajectory import Trajectory
@@ -42,6 +43,7 @@ from attendant.perception.detector import PeopleDetector
 from attendant.recognition.state_machine import StateMachine
 from attendant.system.config import AttendantConfig
 from attendant.system.safety import limit_closing_speed, limit_speed_to_points, retreat_velocity
+from attendant.system.scan_points import scan_points_map
 from attendant.system.watchdog import check_inputs
 from attendant.tracking.lock import TargetLock
 from attendant.tracking.tracker import PeopleTracker
@@ -193,6 +195,9 @@ class Attendant:
         self.controller = controller
         self.rng = rng
         self.nav_grid = grid.with_occupied(seat_obstacle_mask(grid, self.seats))
+        iy, ix = np.nonzero(self.nav_grid.blocked)
+        self._blocked_xy = self.nav_grid.cell_to_world(np.stack([ix, iy], axis=1)).reshape(-1, 2)
+        self._blocked_tree = cKDTree(self._blocked_xy) if self._blocked_xy.shape[0] else None
         self._memory = AttendMemory()
         self._pose: Pose2D | None = initial_pose
         self._odom0: Pose2D | None = None
@@ -528,25 +533,16 @@ class Attendant:
         return moved if free >= self.planner.cfg.robot_radius_m + self.planner.cfg.map_margin_m else goal
 
     def _blocked_cells_near(self, pose: Pose2D) -> FloatArray:
-        """Centres ``(K, 2)`` of the map's and the seats' blocked cells within ``obstacle_window_m`` of the robot."""
-        g = self.nav_grid
-        r = self.config.separation.obstacle_window_m
-        lo = g.world_to_cell(np.array([[pose.x_m - r, pose.y_m - r]]))[0]
-        hi = g.world_to_cell(np.array([[pose.x_m + r, pose.y_m + r]]))[0]
-        x0, y0 = max(int(lo[0]), 0), max(int(lo[1]), 0)
-        x1, y1 = min(int(hi[0]) + 1, g.width), min(int(hi[1]) + 1, g.height)
-        if x0 >= x1 or y0 >= y1:
+        """Centres ``(K, 2)`` of the map's and the seats' blocked cells within ``obstacle_window_m`` of the robot (in x and y)."""
+        if self._blocked_tree is None:
             return np.zeros((0, 2))
-        iy, ix = np.nonzero(g.blocked[y0:y1, x0:x1])
-        return g.cell_to_world(np.stack([ix + x0, iy + y0], axis=1))
+        r = self.config.separation.obstacle_window_m
+        idx = self._blocked_tree.query_ball_point([pose.x_m, pose.y_m], r, p=np.inf)
+        return self._blocked_xy[np.asarray(idx, dtype=np.int64)] if idx else np.zeros((0, 2))
 
     def _points_in_map(self, pose: Pose2D, scans: Sequence[LaserScan]) -> FloatArray:
         """This frame's scan end points ``(M, 2)`` in the map frame, ``safety_beams_per_scan`` per scan."""
-        try:
-            base = scan_endpoints_base(scans, self.config.safety_beams_per_scan, {})
-        except NavigationError:
-            return np.zeros((0, 2))
-        return pose.transform_points(base) if base.size else np.zeros((0, 2))
+        return scan_points_map(scans, pose, self.config.safety_beams_per_scan)
 
     def _reachable_goal(self, goal: Pose2D, people: Sequence[PredictedPerson]) -> Pose2D:
         """``goal``, or the nearest point to it that the planner can stop at now.
