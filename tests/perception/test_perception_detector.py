@@ -14,6 +14,7 @@ from attendant.perception import (
     PeopleDetectorConfig,
     TorsoModelConfig,
     fit_torso,
+    fit_torsos,
     load_default_detector,
 )
 from attendant.perception.detector import pair_legs
@@ -105,6 +106,26 @@ def test_torso_yaw_from_an_ellipse_contour(yaw_deg: float) -> None:
     assert abs(err) < math.radians(3.0)
     assert math.hypot(fit.x_m - 2.0, fit.y_m - 0.5) < 0.03
     assert -math.pi / 2 <= fit.yaw_rad < math.pi / 2
+
+
+def test_torsos_fitted_in_one_batch_equal_the_single_fits() -> None:
+    _, _, angles = utm_angles()
+    contours = []
+    for centre, yaw_deg in (((2.0, 0.5), 20.0), ((1.2, -0.8), 100.0), ((3.5, 1.0), 60.0)):
+        r = ellipse_ranges(angles, centre, math.radians(yaw_deg), 0.13, 0.225)
+        hit = np.isfinite(r)
+        contours.append(np.stack([r[hit] * np.cos(angles[hit]), r[hit] * np.sin(angles[hit])], axis=1))
+    contours.append(contours[0][:3])  # too few points: None, and the others unaffected
+    cfg = TorsoModelConfig()
+    batch = fit_torsos(contours, cfg)
+    assert batch[3] is None
+    for contour, fit in zip(contours[:3], batch[:3], strict=True):
+        single = fit_torso(contour, cfg)
+        assert single is not None and fit is not None
+        assert fit.yaw_rad == pytest.approx(single.yaw_rad, abs=1e-9)
+        assert (fit.x_m, fit.y_m) == pytest.approx((single.x_m, single.y_m), abs=1e-9)
+        assert fit.rms_m == pytest.approx(single.rms_m, abs=1e-9)
+    assert fit_torsos([], cfg) == []
 
 
 def test_people_get_torso_yaw_from_the_waist_scan() -> None:

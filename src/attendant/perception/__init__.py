@@ -16,7 +16,7 @@ from attendant.perception.detector import (
 )
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig
 from attendant.perception.segmentation import SegmentationConfig
-from attendant.perception.torso import TorsoModelConfig, fit_torso
+from attendant.perception.torso import TorsoModelConfig, fit_torso, fit_torsos
 
 __all__ = [
     "FEATURE_NAMES",
@@ -30,6 +30,7 @@ __all__ = [
     "TorsoModelConfig",
     "TreeEnsembleLegClassifier",
     "fit_torso",
+    "fit_torsos",
     "load_default_detector",
     "load_detector",
 ]

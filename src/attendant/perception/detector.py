@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from attendant.perception.classifier import LegClassifier, load_classifier
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig, candidate_clusters, cluster_features
 from attendant.perception.segmentation import IntArray, Segmentation, SegmentationConfig, segment_scan
-from attendant.perception.torso import TorsoModelConfig, fit_torso
+from attendant.perception.torso import TorsoModelConfig, fit_torsos
 from attendant.types import Detection, DetectionKind, FloatArray, LaserScan, Pose2D
 
 DEFAULT_MODEL_NAME = "leg_detector.npz"
@@ -258,8 +258,7 @@ class PeopleDetector:
                 people.append((float(mid[0]), float(mid[1]), 0.5 * float(scores[i] + scores[j])))
         waist = self._waist_points(scans)
         out: list[Detection] = []
-        for x, y, score in people:
-            yaw, yaw_std = self._torso_yaw(waist, x, y)
+        for (x, y, score), (yaw, yaw_std) in zip(people, self._torso_yaws(waist, people), strict=True):
             out.append(
                 Detection(
                     stamp_s=stamp,
@@ -288,29 +287,35 @@ class PeopleDetector:
             out.append((mount, mount.transform_points(seg.points_xy_m), ids))
         return out
 
-    def _torso_yaw(
-        self, waist: list[tuple[Pose2D, FloatArray, NDArray[np.int64]]], x: float, y: float
-    ) -> tuple[float | None, float | None]:
-        """Body yaw (base frame, modulo pi) and its std from the waist contour nearest ``(x, y)``.
+    def _torso_yaws(
+        self, waist: list[tuple[Pose2D, FloatArray, NDArray[np.int64]]], people: Sequence[tuple[float, float, float]]
+    ) -> list[tuple[float | None, float | None]]:
+        """Body yaw (base frame, modulo pi) and its std for each person ``(x, y, score)`` from the waist contours.
 
-        Of the waist scans, the one whose cluster near ``(x, y)`` has the most points is fitted
-        (the fuller view of the torso); if that fit fails, the next fullest.
+        Of the waist scans, the one whose cluster near the person has the most points is
+        fitted (the fuller view of the torso); all people's torsos are fitted in one batch.
         """
         r = self.config.torso_search_radius_m
-        views: list[tuple[int, Pose2D, FloatArray]] = []
-        for mount, pts, ids in waist:
-            near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) < r
-            if int(near.sum()) < self.config.torso.min_points:
-                continue
-            # Keep the cluster holding most of the nearby points (the torso, not a wall behind it).
-            cluster = int(np.bincount(ids[near]).argmax())
-            sel = near & (ids == cluster)
-            views.append((int(sel.sum()), mount, pts[sel]))
-        for _, mount, contour in sorted(views, key=lambda v: -v[0]):
-            fit = fit_torso(mount.inverse().transform_points(contour), self.config.torso)
+        chosen: list[tuple[int, Pose2D, FloatArray] | None] = []
+        for x, y, _ in people:
+            best: tuple[int, Pose2D, FloatArray] | None = None
+            for mount, pts, ids in waist:
+                near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) < r
+                if int(near.sum()) < max(self.config.torso.min_points, best[0] + 1 if best else 0):
+                    continue
+                # Keep the cluster holding most of the nearby points (the torso, not a wall behind it).
+                cluster = int(np.bincount(ids[near]).argmax())
+                sel = near & (ids == cluster)
+                if best is None or int(sel.sum()) > best[0]:
+                    best = (int(sel.sum()), mount, pts[sel])
+            chosen.append(best)
+        views = [(i, v[1], v[2]) for i, v in enumerate(chosen) if v is not None]
+        fits = fit_torsos([mount.inverse().transform_points(contour) for _, mount, contour in views], self.config.torso)
+        out: list[tuple[float | None, float | None]] = [(None, None)] * len(people)
+        for (i, mount, _), fit in zip(views, fits, strict=True):
             if fit is not None:
-                return (fit.yaw_rad + mount.yaw_rad + math.pi / 2) % math.pi - math.pi / 2, fit.yaw_std_rad
-        return None, None
+                out[i] = ((fit.yaw_rad + mount.yaw_rad + math.pi / 2) % math.pi - math.pi / 2, fit.yaw_std_rad)
+        return out
 
 
 def default_model_path() -> Path:

@@ -17,7 +17,9 @@ the least-squares standard deviation of the estimate.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,41 +71,79 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
 
     Returns None when there are fewer than ``config.min_points`` points.
     """
+    return fit_torsos([points_xy_m], config)[0]
+
+
+def _thinned(points_xy_m: FloatArray, max_points: int) -> FloatArray:
     p = np.asarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
-    if p.shape[0] > config.max_points:
-        p = p[np.linspace(0, p.shape[0] - 1, config.max_points).round().astype(np.int64)]
-    n = p.shape[0]
-    if n < config.min_points:
-        return None
+    if p.shape[0] > max_points:
+        p = p[np.linspace(0, p.shape[0] - 1, max_points).round().astype(np.int64)]
+    return p
+
+
+def fit_torsos(contours: Sequence[FloatArray], config: TorsoModelConfig) -> list[TorsoFit | None]:
+    """:func:`fit_torso` for several contours ``(n_i, 2)`` at once (one batch of array operations).
+
+    The contours are padded to a common length; padded points carry zero weight.
+    """
+    thinned = [_thinned(c, config.max_points) for c in contours]
+    use = [i for i, p in enumerate(thinned) if p.shape[0] >= config.min_points]
+    out: list[TorsoFit | None] = [None] * len(thinned)
+    if not use:
+        return out
+    m = max(thinned[i].shape[0] for i in use)
+    pts = np.zeros((len(use), m, 2))
+    w = np.zeros((len(use), m))
+    for row, i in enumerate(use):
+        n_i = thinned[i].shape[0]
+        pts[row, :n_i] = thinned[i]
+        pts[row, n_i:] = thinned[i][-1]  # padding sits on a real point: finite residuals
+        w[row, :n_i] = 1.0
+    counts = w.sum(axis=1)  # (P,)
     a, b = config.half_depth_m, config.half_width_m
     k = config.yaw_steps
-    yaws = np.arange(k) * (math.pi / k)
-    cy, sy = np.cos(yaws), np.sin(yaws)
-    centroid = p.mean(axis=0)
-    view = centroid / max(float(np.hypot(centroid[0], centroid[1])), 1e-9)
+    yaws, cy, sy = _yaw_grid(k)
+    centroid = (pts * w[:, :, None]).sum(axis=1) / counts[:, None]  # (P, 2)
+    view = centroid / np.maximum(np.hypot(centroid[:, 0], centroid[:, 1]), 1e-9)[:, None]
     # Extent of the ellipse along the viewing direction, per yaw: start the centre that far behind.
-    vx = cy * view[0] + sy * view[1]
-    vy = -sy * view[0] + cy * view[1]
+    vx = cy[None, :] * view[:, 0:1] + sy[None, :] * view[:, 1:2]  # (P, k)
+    vy = -sy[None, :] * view[:, 0:1] + cy[None, :] * view[:, 1:2]
     depth = 1.0 / np.sqrt((vx / a) ** 2 + (vy / b) ** 2)
-    c = centroid[None, :] + 0.7 * depth[:, None] * view[None, :]  # (k, 2)
+    c = centroid[:, None, :] + 0.7 * depth[:, :, None] * view[:, None, :]  # (P, k, 2)
+    wk = w[:, None, :]  # (P, 1, n)
     for _ in range(config.gauss_newton_steps):
-        res, gx, gy = _residuals(p, c, cy, sy, a, b)
-        # the 2 x 2 normal equations of every yaw (all their sums in one product), solved in closed form
-        g = np.stack((gx, gy, res))
-        m = np.einsum("ikn,jkn->kij", g, g)
-        sxx, sxy, syy = m[:, 0, 0] + 1e-9, m[:, 0, 1], m[:, 1, 1] + 1e-9
-        rx, ry = m[:, 0, 2], m[:, 1, 2]
+        res, gx, gy = _residuals(pts, c, cy, sy, a, b)
+        # the 2 x 2 normal equations of every contour and yaw (all their sums in one product)
+        g = np.stack((gx, gy, res * wk))
+        mm = np.einsum("ipkn,jpkn->pkij", g[:2] * wk, g)
+        sxx, sxy, syy = mm[..., 0, 0] + 1e-9, mm[..., 0, 1], mm[..., 1, 1] + 1e-9
+        rx, ry = mm[..., 0, 2], mm[..., 1, 2]
         det = sxx * syy - sxy * sxy
-        c = c - np.stack([(syy * rx - sxy * ry) / det, (sxx * ry - sxy * rx) / det], axis=1)
-    res, _, _ = _residuals(p, c, cy, sy, a, b)
-    cost = np.mean(res * res, axis=1)
+        c = c - np.stack([(syy * rx - sxy * ry) / det, (sxx * ry - sxy * rx) / det], axis=-1)
+    res, _, _ = _residuals(pts, c, cy, sy, a, b)
+    cost = np.sum(wk * res * res, axis=2) / counts[:, None]  # (P, k)
     # The centre must lie behind the contour (farther from the sensor than the points).
-    behind = np.einsum("ki,i->k", c - centroid[None, :], view) > 0.0
+    behind = np.einsum("pki,pi->pk", c - centroid[:, None, :], view) > 0.0
     cost = np.where(behind, cost, np.inf)
+    for row, i in enumerate(use):
+        out[i] = _best_yaw(cost[row], c[row], yaws, int(counts[row]))
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _yaw_grid(k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The ``k`` yaws over ``[0, pi)`` and their cosines and sines, ``(k,)`` each."""
+    yaws = np.arange(k, dtype=np.float64) * (math.pi / k)
+    return yaws, np.asarray(np.cos(yaws), dtype=np.float64), np.asarray(np.sin(yaws), dtype=np.float64)
+
+
+def _best_yaw(cost: FloatArray, c: FloatArray, yaws: FloatArray, n: int) -> TorsoFit | None:
+    """The fit at the cheapest yaw of ``cost`` ``(k,)`` (centres ``c`` ``(k, 2)``), refined by a parabola."""
+    k = cost.shape[0]
     j = int(np.argmin(cost))
     if not math.isfinite(float(cost[j])):
         return None
-    c0, c1, c2 = cost[(j - 1) % k], cost[j], cost[(j + 1) % k]
+    c0, c1, c2 = float(cost[(j - 1) % k]), float(cost[j]), float(cost[(j + 1) % k])
     step = math.pi / k
     offset = 0.0
     curvature = c0 - 2.0 * c1 + c2
@@ -124,17 +164,17 @@ def fit_torso(points_xy_m: FloatArray, config: TorsoModelConfig) -> TorsoFit | N
 def _residuals(
     p: FloatArray, c: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Radial residuals ``(k, n)`` of points ``p`` ``(n, 2)`` to ellipses centred ``c`` ``(k, 2)``, and d/dc (x and y, ``(k, n)`` each).
+    """Radial residuals ``(P, k, n)`` of contours ``p`` ``(P, n, 2)`` to ellipses centred ``c`` ``(P, k, 2)``, and d/dc (x and y, ``(P, k, n)`` each).
 
     With ``q = R(-yaw) (p - c)`` the ellipse radius along ``q`` is ``|q| / e``, where
     ``e = |(q_x / a, q_y / b)|``, so the residual is ``|q| (1 - 1 / e)``; ``|q| = |p - c|``.
     The derivative of ``|q|`` by ``c`` is ``-(p - c) / |p - c|`` (rho's angular dependence
     neglected: Gauss-Newton on a near-circle).
     """
-    dx = p[None, :, 0] - c[:, 0:1]
-    dy = p[None, :, 1] - c[:, 1:2]
+    dx = p[:, None, :, 0] - c[:, :, 0:1]
+    dy = p[:, None, :, 1] - c[:, :, 1:2]
     d = np.sqrt(dx * dx + dy * dy) + 1e-12
-    cyc, syc = cy[:, None], sy[:, None]
+    cyc, syc = cy[None, :, None], sy[None, :, None]
     qx = (cyc * dx + syc * dy) * (1.0 / a)
     qy = (cyc * dy - syc * dx) * (1.0 / b)
     res = d - d / np.sqrt(qx * qx + qy * qy)
