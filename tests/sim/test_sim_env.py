@@ -179,7 +179,7 @@ def test_custom_rig_and_config_validation(scenario2):
 def test_touching_a_person_is_reported_and_clearance_is_exact(scenario2):
     import dataclasses
 
-    sc = dataclasses.replace(scenario2, robot_start=Pose2D(7.0, 3.3, 0.0))  # the bystander stands at (8.1, 3.3)
+    sc = dataclasses.replace(scenario2, robot_start=Pose2D(6.9, 3.55, 0.0))  # the bystander stands at (8.0, 3.55)
     env = SimEnv(sc, SimConfig(odometry=OdometryNoiseConfig(0.0, 0.0, 0.0, 0.0)))
     env.reset(0)
     model = env._models[1]
@@ -197,4 +197,4 @@ def test_touching_a_person_is_reported_and_clearance_is_exact(scenario2):
             seen_contact = True
             assert truth.robot_collision
     assert seen_contact
-    assert truth.robot.x_m > 8.1 - 0.3  # people do not stop the robot
+    assert truth.robot.x_m > 8.0 - 0.3  # people do not stop the robot

@@ -93,6 +93,17 @@ def test_walk_turns_smoothly_through_waypoints():
     assert np.max(np.abs(np.diff(speeds))) <= CFG.accel_mps2 * DT + 1e-9
 
 
+def test_a_fast_walker_who_overshoots_a_sharp_last_turn_still_arrives():
+    # 1.36 m/s into a last waypoint 0.4 m away at 60 deg off the heading: the person overshoots,
+    # and must then step onto the point rather than circle it (the turning circle shrinks with d)
+    spec = PersonSpec("p", Pose2D(6.7, 2.68, 0.0), (Walk(((10.21, 1.98), (10.05, 1.575))),), speed_mps=1.36)
+    states = run(make_person(spec, {}), spec.start, int(12.0 / DT))
+    arrived = [i for i, st in enumerate(states) if st.task > 0]
+    assert arrived, "the person never reached the last waypoint"
+    assert arrived[0] * DT < 6.0
+    assert math.hypot(states[-1].x_m - 10.05, states[-1].y_m - 1.575) < 0.05
+
+
 def chair() -> Seat:
     return Seat("c", SeatKind.CHAIR, Pose2D(3.0, 2.0, -math.pi / 2), backrest_height_m=0.85)
 

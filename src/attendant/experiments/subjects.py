@@ -5,7 +5,9 @@ same scenario with its own walking speed and body (drawn by the simulator from t
 subject's seed), its own approach path (waypoints moved by up to ``path_jitter_m``, the last
 one, where the person turns to the seat, by up to ``final_jitter_m``), its own place on a bench, and, where there is a bystander, where that
 person stands (moved by up to ``bystander_jitter_m``). Every variant is checked to keep its
-people on free cells; a draw that is not is drawn again.
+people on free cells, and the target's path at least ``min_passing_m`` from every standing
+bystander (people do not brush past a standing person; the simulated people do not avoid
+each other); a draw that is not is drawn again.
 """
 
 from __future__ import annotations
@@ -30,11 +32,14 @@ class SubjectConfig:
     bystander_jitter_m: float = 0.25
     bench_offset_m: float = 0.25
     speed_range_mps: tuple[float, float] = (0.8, 1.4)
+    min_passing_m: float = 0.6
     max_draws: int = 50
 
     def __post_init__(self) -> None:
         if min(self.path_jitter_m, self.final_jitter_m, self.bystander_jitter_m, self.bench_offset_m) < 0:
             raise ValueError("jitters must be non-negative")
+        if self.min_passing_m < 0:
+            raise ValueError(f"min_passing_m must be non-negative, got {self.min_passing_m}")
         lo, hi = self.speed_range_mps
         if not 0 < lo <= hi:
             raise ValueError(f"speed_range_mps must be 0 < lo <= hi, got {self.speed_range_mps}")
@@ -56,6 +61,26 @@ def _free(scenario: Scenario, xy: tuple[float, float], clearance_m: float) -> bo
     return bool(scenario.grid.is_free(pts)[0] and scenario.grid.clearance_m(pts)[0] >= clearance_m) and not any(
         s.contains(pts)[0] for s in scenario.seats
     )
+
+
+def _path_xy(person: PersonSpec) -> np.ndarray:
+    """The walking path of ``person``: its start and every walk waypoint in order, ``(K, 2)``."""
+    pts = [(person.start.x_m, person.start.y_m)]
+    for action in person.script:
+        if isinstance(action, Walk):
+            pts.extend(action.waypoints_xy_m)
+    return np.asarray(pts, dtype=np.float64)
+
+
+def passing_distance_m(path_xy_m: np.ndarray, point_xy_m: tuple[float, float]) -> float:
+    """The closest distance (m) between the polyline ``path_xy_m`` ``(K, 2)`` and a point."""
+    p = np.asarray(point_xy_m, dtype=np.float64)
+    if path_xy_m.shape[0] == 1:
+        return float(np.hypot(*(path_xy_m[0] - p)))
+    a, b = path_xy_m[:-1], path_xy_m[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0.0, 1.0)
+    return float(np.min(np.hypot(*(a + t[:, None] * ab - p).T)))
 
 
 def _jitter_script(
@@ -98,6 +123,8 @@ def _variant(scenario: Scenario, rng: np.random.Generator, cfg: SubjectConfig) -
             person.start.x_m + rad * math.cos(ang), person.start.y_m + rad * math.sin(ang), person.start.yaw_rad
         )
         if not _free(scenario, (start.x_m, start.y_m), 0.3):
+            return None
+        if passing_distance_m(_path_xy(target), (start.x_m, start.y_m)) < cfg.min_passing_m:
             return None
         others.append(dataclasses.replace(person, start=start))
     return dataclasses.replace(scenario, target=target, others=tuple(others))

@@ -401,8 +401,11 @@ def _step_goto(model: PersonModel, s: BodyState, task: GoTo, cfg: HumanConfig, d
     yaw = wrap_angle(s.yaw_rad + turn)
     v_des = task.speeds[i] * max(0.0, math.cos(err - turn))
     if i == last:
-        # Brake at half the acceleration limit, so the speed follows the curve and ends near zero.
+        # Brake at half the acceleration limit, so the speed follows the curve and ends near zero;
+        # and no faster than a turning circle of half the remaining distance allows (v / w <= d / 2),
+        # or a person who overshoots the point circles it for ever instead of stepping onto it.
         v_des = min(v_des, math.sqrt(cfg.accel_mps2 * max(d - ARRIVAL_TOLERANCE_M / 2.0, 0.0)))
+        v_des = min(v_des, 0.5 * cfg.max_turn_rate_radps * d)
     speed = s.speed_mps + _clip(v_des - s.speed_mps, cfg.accel_mps2 * dt)
     step = min(speed * dt, d) if i == last else speed * dt
     x = s.x_m + step * math.cos(yaw)

@@ -15,6 +15,6 @@ target:
     - sit: {seat: chair1}
 others:
   - id: bystander
-    start: {x_m: 8.1, y_m: 3.3, yaw_deg: 0}
+    start: {x_m: 8.0, y_m: 3.55, yaw_deg: 0}
     script:
       - stand: {}

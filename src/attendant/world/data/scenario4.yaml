@@ -15,6 +15,6 @@ target:
     - sit: {seat: bench1, offset_across_m: 0.3}
 others:
   - id: bystander
-    start: {x_m: 9.3, y_m: 1.75, yaw_deg: 0}
+    start: {x_m: 9.0, y_m: 1.45, yaw_deg: 0}
     script:
       - stand: {}
