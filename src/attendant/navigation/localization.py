@@ -99,8 +99,8 @@ class MclConfig:
     alpha_rot_rot: float = 0.10
     alpha_rot_trans: float = 0.05
     alpha_strafe: float = 0.05
-    update_min_d_m: float = 0.05
-    update_min_a_rad: float = 0.05
+    update_min_d_m: float = 0.1
+    update_min_a_rad: float = 0.1
     resample_ess_fraction: float = 0.5
     recovery_alpha_slow: float = 0.001
     recovery_alpha_fast: float = 0.1

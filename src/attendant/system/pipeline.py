@@ -33,7 +33,7 @@ from attendant.behaviour.actions import ActionKind, ActionSelector, AttendMemory
 from attendant.behaviour.waiting_position import WaitingPosition
 from attendant.io.ros2.stack import StackOutput
 from attendant.navigation.collision import PredictedPerson
-from attendant.navigation.controller import TrajectoryController, path_blocked
+from attendant.navigation.controller import TrajectoryController
 from attendant.navigation.errors import NavigationError, PlanningError
 from attendant.navigation.localization import MonteCarloLocalizer
 from attendant.navigation.planner import KinodynamicPlanner
@@ -213,6 +213,7 @@ class Attendant:
         self._plan_error = ""
         self._plan_retry_s = -math.inf
         self._frame_points: FloatArray = np.zeros((0, 2))
+        self._away_memo: dict[bytes, FloatArray] = {}
         self._still_since_s: float | None = None
         self._arrived_at: Pose2D | None = None
 
@@ -242,6 +243,7 @@ class Attendant:
         if pose is None:
             return self._stopped(stamp_s, "localisation failed")
         self._frame_points = self._points_in_map(pose, scans)
+        self._away_memo.clear()
         if self._decided is None or stamp_s - self._decided.stamp_s >= self.config.decide_period_s - 1e-9:
             self._decided = self._decide(stamp_s, pose, scans)
         d = self._decided
@@ -460,16 +462,16 @@ class Attendant:
             return None
         reference = pursuit_trajectory(robot_xy, goal_xy, velocity_xy, pcfg)
         points = self._scan_points_map(frame.tracks)
-        if path_blocked(reference, 0.0, points, people, self.controller.cfg) is not None:
+        heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
+        velocity = self._reference_velocity(frame.odometry)
+        out = self.controller.command(reference, 0.0, pose, velocity, max(frame.dt_s, 1e-3), points, people, heading)
+        if out.blocked:  # the controller's stop check found the next second of the pursuit blocked
             return None
         self._trajectory = reference
         self._plan_stamp_s = stamp_s
         self._plan_goal = None  # back to the planner: plan at once
         self.planner.reset()
-        heading = math.atan2(target.y_m - pose.y_m, target.x_m - pose.x_m)
-        velocity = self._reference_velocity(frame.odometry)
-        out = self.controller.command(reference, 0.0, pose, velocity, max(frame.dt_s, 1e-3), points, people, heading)
-        return self._guard(out.twist, out.reason if out.blocked else "", frame)
+        return self._guard(out.twist, "", frame)
 
     def _guard(self, cmd: Twist2D, reason: str, frame: _Frame) -> tuple[Twist2D, str]:
         """The safety layer every command passes through (see :mod:`attendant.system.safety`).
@@ -615,12 +617,20 @@ class Attendant:
         return self._points_away_from(np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2))
 
     def _points_away_from(self, people_xy_m: FloatArray) -> FloatArray:
-        """This frame's scan points ``(M, 2)`` farther than ``person_points_radius_m`` from every position ``(P, 2)``."""
+        """This frame's scan points ``(M, 2)`` farther than ``person_points_radius_m`` from every position ``(P, 2)``.
+
+        Memoised within the frame (the stop check and the safety layer often ask for the same people).
+        """
         pts = self._frame_points
-        if people_xy_m.shape[0] and pts.size:
+        if not (people_xy_m.shape[0] and pts.size):
+            return pts
+        key = people_xy_m.tobytes()
+        kept = self._away_memo.get(key)
+        if kept is None:
             d = np.hypot(pts[:, None, 0] - people_xy_m[None, :, 0], pts[:, None, 1] - people_xy_m[None, :, 1])
-            pts = pts[d.min(axis=1) > self.config.person_points_radius_m]
-        return pts
+            kept = pts[d.min(axis=1) > self.config.person_points_radius_m]
+            self._away_memo[key] = kept
+        return kept
 
 
 def _inside_grown(seat: Seat, xy: FloatArray, margin_m: float) -> bool:
