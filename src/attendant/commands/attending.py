@@ -76,7 +76,8 @@ def _run_experiment(args: argparse.Namespace) -> int:
         f"{len({r.scenario for r in results})} scenarios x 2 conditions (with adaptive attendance / "
         "without: follow only), paired two-sided t-tests per scenario and measure. A subject is the "
         "scenario with its own walking speed, body, approach path, place on a bench and bystander "
-        "position, drawn from its seed; the target's path keeps at least 0.6 m from a standing bystander."
+        f"position, drawn from its seed; the target's path keeps at least {cfg.subject.min_passing_m:g} m "
+        "from a standing bystander."
     )
     report = _write(args.out, paths, "Attending experiment", intro, summary, results)
     print(f"report: {report}", file=sys.stderr)
