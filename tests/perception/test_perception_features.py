@@ -11,6 +11,12 @@ from attendant.perception.features import FEATURE_NAMES, CandidateConfig, candid
 from attendant.perception.segmentation import Segmentation
 
 STEP_RAD = math.radians(0.25)
+NEIGHBOURHOOD = (
+    "neighbour_distance_m",
+    "second_neighbour_distance_m",
+    "third_neighbour_distance_m",
+    "neighbour_width_ratio",
+)
 
 
 def segmentation_of(clusters: list[np.ndarray]) -> Segmentation:
@@ -66,13 +72,38 @@ def test_features_are_computed_per_cluster_independently() -> None:
     line = np.stack([np.full_like(t, 1.0), t], axis=1)
     both = cluster_features(segmentation_of([arc, line, arc + np.array([0.0, 0.5])]), np.array([0, 1, 2])).values
     alone = cluster_features(segmentation_of([line]), np.array([0])).values
-    cols = [i for i, n in enumerate(FEATURE_NAMES) if n != "neighbour_distance_m"]
+    cols = [i for i, n in enumerate(FEATURE_NAMES) if n not in NEIGHBOURHOOD]
     np.testing.assert_allclose(both[1, cols], alone[0, cols], atol=1e-12)
     # Features of the position or of the view (range, line of sight) differ between the two arcs.
-    view = ("neighbour_distance_m", "distance_m", "beam_arc_m", "spacing_ratio", "regularity_ratio")
+    view = (*NEIGHBOURHOOD, "distance_m", "beam_arc_m", "spacing_ratio", "regularity_ratio")
     shape = [i for i, n in enumerate(FEATURE_NAMES) if n not in (*view, "centre_behind_ratio")]
     np.testing.assert_allclose(both[0, shape], both[2, shape], rtol=1e-6, atol=1e-6)
     assert feature(both, "neighbour_distance_m")[0] == pytest.approx(0.5, abs=1e-9)
+
+
+def test_neighbourhood_features_count_the_nearby_candidates() -> None:
+    """A pair of legs has one near candidate; four chair legs 0.4 m apart have three."""
+    theta = np.linspace(math.pi / 2, 3 * math.pi / 2, 9)
+
+    def arc(x: float, y: float, radius: float) -> np.ndarray:
+        return np.stack([x + radius * np.cos(theta), y + radius * np.sin(theta)], axis=1)
+
+    pair = [arc(2.0, 0.0, 0.06), arc(2.0, 0.3, 0.06)]
+    v = cluster_features(segmentation_of(pair), np.array([0, 1])).values
+    assert feature(v, "neighbour_distance_m") == pytest.approx([0.3, 0.3])
+    assert feature(v, "second_neighbour_distance_m").tolist() == [1.0, 1.0]  # none: the clip value
+    assert feature(v, "third_neighbour_distance_m").tolist() == [1.0, 1.0]
+    assert feature(v, "neighbour_width_ratio") == pytest.approx([1.0, 1.0])
+    chair = [arc(2.0, 0.0, 0.02), arc(2.0, 0.4, 0.02), arc(2.4, 0.0, 0.02), arc(2.4, 0.4, 0.02)]
+    c = cluster_features(segmentation_of(chair), np.arange(4)).values
+    np.testing.assert_allclose(feature(c, "neighbour_distance_m"), 0.4, atol=1e-9)
+    np.testing.assert_allclose(feature(c, "second_neighbour_distance_m"), 0.4, atol=1e-9)
+    np.testing.assert_allclose(feature(c, "third_neighbour_distance_m"), 0.4 * math.sqrt(2), atol=1e-9)
+    # A leg beside a thin post: the ratio of the nearest neighbour's width to the cluster's own.
+    mixed = cluster_features(segmentation_of([arc(2.0, 0.0, 0.06), arc(2.0, 0.3, 0.02)]), np.array([0, 1])).values
+    assert feature(mixed, "neighbour_width_ratio") == pytest.approx([1 / 3, 3.0])
+    alone = cluster_features(segmentation_of(pair[:1]), np.array([0])).values
+    assert feature(alone, "neighbour_width_ratio").tolist() == [0.0]  # no neighbour within 1 m
 
 
 def test_candidates_filter_small_and_wide_clusters() -> None:

@@ -127,7 +127,7 @@ class LegDetector:
         scored = self.score_clusters(scan)
         out: list[Detection] = []
         halves = iter(scored.halves_xy_m.tolist())
-        for i in np.flatnonzero(scored.probabilities >= self.config.threshold).tolist():
+        for i in (scored.probabilities >= self.config.threshold).nonzero()[0].tolist():
             score = float(scored.probabilities[i])
             points = next(halves) if scored.split[i] else [scored.centroids_xy_m[i].tolist()]
             out.extend(

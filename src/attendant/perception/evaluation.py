@@ -5,6 +5,15 @@ leg when its probability reaches the detector's threshold; a non-candidate is ne
 leg. Positives are the clusters labelled ``LEG``; negatives the ``NOT_LEG`` ones, plus
 the ``UNLABELLED`` ones when ``unlabelled_as_negative`` is set (otherwise those are
 left out, as leg_tracker's own training tool does).
+
+F1 depends on how many non-legs the test holds per leg. leg_tracker's own trainer
+(``train_leg_detector.cpp``) tests on every 50th cluster of its negative bags at random
+(``undersample_negative_factor`` = 50, applied to the test negatives as well) and prints
+the error rate of each class. :class:`DetectionScores` therefore also reports the
+prior-independent rates (``false_positive_rate``, the share of non-legs called legs)
+and ``f1_negatives_1_in_50``, the expected F1 at leg_tracker's test balance (false
+positives counted 1/50 times). The plain ``f1`` keeps every non-leg of the test scans:
+the balance the detector meets on a real scan, and the default figure.
 """
 
 from __future__ import annotations
@@ -18,6 +27,9 @@ import numpy as np
 
 from attendant.perception.classifier import LegClassifier
 from attendant.perception.dataset import LEG, UNLABELLED, ClusterSet
+
+LEG_TRACKER_NEGATIVE_SUBSAMPLING = 50
+"""leg_tracker's trainer keeps one in this many negative clusters, for training and testing."""
 
 if TYPE_CHECKING:
     from attendant.perception.detector import PeopleDetector
@@ -36,6 +48,22 @@ class DetectionScores:
     false_positives: int
     false_negatives: int
 
+    @property
+    def negatives(self) -> int:
+        """Number of scored non-leg clusters."""
+        return self.clusters - self.true_positives - self.false_negatives
+
+    @property
+    def false_positive_rate(self) -> float:
+        """Share of the non-legs classified as legs (leg_tracker's negative error), in [0, 1]."""
+        return self.false_positives / self.negatives if self.negatives else 0.0
+
+    def f1_negatives_weighted(self, weight: float) -> float:
+        """F1 with each non-leg counted ``weight`` times (``1/50``: leg_tracker's test subsampling)."""
+        fp = weight * self.false_positives
+        denominator = 2 * self.true_positives + fp + self.false_negatives
+        return 2.0 * self.true_positives / denominator if denominator else 0.0
+
     def as_dict(self) -> dict[str, float | int]:
         """The scores as a JSON-ready dict."""
         return {
@@ -46,6 +74,8 @@ class DetectionScores:
             "true_positives": self.true_positives,
             "false_positives": self.false_positives,
             "false_negatives": self.false_negatives,
+            "false_positive_rate": self.false_positive_rate,
+            "f1_negatives_1_in_50": self.f1_negatives_weighted(1.0 / LEG_TRACKER_NEGATIVE_SUBSAMPLING),
         }
 
 

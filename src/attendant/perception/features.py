@@ -44,12 +44,16 @@ FEATURE_NAMES: tuple[str, ...] = (
     "spacing_ratio",
     "regularity_ratio",
     "centre_behind_ratio",
+    "second_neighbour_distance_m",
+    "neighbour_width_ratio",
+    "third_neighbour_distance_m",
 )
 """Names of the columns returned by :func:`cluster_features`, in order."""
 
 _MAX_RADIUS_M = 2.0
 _MAX_JUMP_M = 1.0
 _MAX_NEIGHBOUR_M = 1.0
+_MIN_WIDTH_M = 1e-3
 
 
 @dataclass(frozen=True)
@@ -87,7 +91,7 @@ def candidate_clusters(seg: Segmentation, config: CandidateConfig) -> IntArray:
     d = z[seg.starts] - z[seg.starts + seg.counts - 1]
     width_sq = (d * d.conj()).real
     keep = (seg.counts >= config.min_points) & (width_sq <= config.max_width_m * config.max_width_m)
-    return np.flatnonzero(keep)
+    return keep.nonzero()[0]
 
 
 _TURNING = frozenset({"mean_curvature_1pm", "mean_angular_difference_rad"})
@@ -120,7 +124,12 @@ def cluster_features(seg: Segmentation, index: IntArray, needed: Collection[str]
     - ``distance_m``: centroid range; ``jump_before_m`` / ``jump_after_m``: how much nearer
       the cluster is than its neighbours in the range profile, clipped to +-1 m;
     - ``neighbour_distance_m``: distance to the nearest other candidate's centroid (a leg
-      usually has its partner close by), clipped to 1 m;
+      usually has its partner close by), clipped to 1 m; ``second_neighbour_distance_m``,
+      ``third_neighbour_distance_m``: the same for the second and third nearest (1 m when
+      there are fewer candidates): a person's leg has one near partner, a chair or table
+      leg two or three (the other legs of its piece of furniture);
+      ``neighbour_width_ratio``: the nearest candidate's width over the cluster's own
+      (the two legs of a person are alike), 0 when no candidate lies within 1 m;
     - range-normalised, with ``s = distance_m * seg.beam_step_rad`` the beam spacing at the
       cluster: ``beam_arc_m`` ``n * s`` (the width the cluster's beams span: the point
       count in metres, the same at every range), ``spacing_ratio`` mean point spacing over
@@ -149,7 +158,8 @@ def cluster_features(seg: Segmentation, index: IntArray, needed: Collection[str]
     values = np.empty((c, f))
     values[:, 0] = n
 
-    zc = np.where(inside, z, 0.0).sum(axis=1) / n
+    z_last = z[:, -1]  # the padding repeats the last point
+    zc = (z.sum(axis=1) - (ar.shape[0] - n) * z_last) / n
     q = np.where(inside, z - zc[:, None], 0.0)
     qq = (q * q.conj()).real
     total = qq.sum(axis=1)  # sxx + syy
@@ -196,7 +206,6 @@ def cluster_features(seg: Segmentation, index: IntArray, needed: Collection[str]
         values[:, 8] = np.nan
         values[:, 10] = np.nan
     z_first = z[:, :1]
-    z_last = z[np.arange(c), last]
     if needed is None or not _INSCRIBED.isdisjoint(needed):
         # Inscribed angle at every point between the first and the last point: zero at both
         # ends (and in the padding), where one of the two vectors vanishes.
@@ -210,15 +219,23 @@ def cluster_features(seg: Segmentation, index: IntArray, needed: Collection[str]
     values[:, 1] = np.abs(z_first[:, 0] - z_last)
     dist = np.abs(zc)
     values[:, 13] = dist
-    jumps = (
-        np.stack([seg.range_before_m[index], seg.range_after_m[index]], axis=1)
-        - seg.ranges_m[np.stack([starts, starts + last], axis=1)]
-    )
-    values[:, 14:16] = np.minimum(np.maximum(jumps, -_MAX_JUMP_M), _MAX_JUMP_M)
-    # Distance to the nearest other candidate (a cluster's distance to itself is skipped).
+    ends = gather[:, :: max(ar.shape[0] - 1, 1)]  # the first and the last point of each cluster
+    jumps = values[:, 14:16]
+    jumps[:, 0] = seg.range_before_m[index]
+    jumps[:, 1] = seg.range_after_m[index]
+    jumps -= seg.ranges_m[ends]
+    np.minimum(np.maximum(jumps, -_MAX_JUMP_M, out=jumps), _MAX_JUMP_M, out=jumps)
+    # Distances to the nearest, second and third nearest other candidates (a cluster's
+    # distance to itself counts as the clip value, as do missing neighbours).
     dd = np.abs(zc[:, None] - zc)
     dd.flat[:: c + 1] = _MAX_NEIGHBOUR_M
-    values[:, 16] = np.minimum(dd.min(axis=1), _MAX_NEIGHBOUR_M)
+    nearest = dd.argmin(axis=1)
+    near = np.minimum(np.sort(dd, axis=1), _MAX_NEIGHBOUR_M)
+    values[:, 16] = near[:, 0]
+    values[:, 21] = near[:, 1] if c > 2 else _MAX_NEIGHBOUR_M
+    values[:, 23] = near[:, 2] if c > 3 else _MAX_NEIGHBOUR_M
+    width = values[:, 1]
+    values[:, 22] = np.where(near[:, 0] < _MAX_NEIGHBOUR_M, width[nearest] / np.maximum(width, _MIN_WIDTH_M), 0.0)
     spacing = np.maximum(dist * seg.beam_step_rad, 1e-12)
     values[:, 17] = n * spacing
     values[:, 18] = mean_len / spacing

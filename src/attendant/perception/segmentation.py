@@ -144,7 +144,7 @@ def segment_scan(scan: LaserScan, config: SegmentationConfig) -> Segmentation:
         ranges = ranges.astype(np.float64)
     r_lo = max(float(scan.range_min_m) if math.isfinite(scan.range_min_m) else 0.0, 1e-9)
     r_max = float(scan.range_max_m)
-    beams = np.flatnonzero((ranges >= r_lo) & (ranges <= r_max))  # nan compares False, silently
+    beams = ((ranges >= r_lo) & (ranges <= r_max)).nonzero()[0]  # nan compares False, silently
     m = beams.shape[0]
     if m == 0:
         return _empty()
@@ -182,7 +182,7 @@ def segment_scan(scan: LaserScan, config: SegmentationConfig) -> Segmentation:
     pts = z.view(np.float64).reshape(m, 2)
     if config.split_prominence_m > 0.0 and m >= 2 * config.split_min_points:
         link &= ~_range_profile_cuts(r, pts[:, 0], pts[:, 1], link, config)
-    cut = np.flatnonzero(~link)
+    cut = (~link).nonzero()[0]
     starts = np.empty(cut.shape[0] + 1, dtype=np.int64)
     starts[0] = 0
     starts[1:] = cut + 1

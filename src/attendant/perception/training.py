@@ -49,7 +49,10 @@ DEFAULT_FEATURES: tuple[str, ...] = tuple(
 """The default classifier's features: all but those that depend on the range (point count,
 distance, and the point-to-point curvature, turning angle and spacing spread, which the
 range noise dominates at close range; their range-normalised versions replace them) and
-the inscribed angles (no gain, measured; they cost time). See ``docs/perception.md``."""
+the inscribed angles (no gain, measured; they cost time). The neighbourhood of a cluster
+(second and third nearest candidate, the nearest one's width) tells a person's two legs
+from the three or four legs of a chair: chosen by leave-one-bag-out on positive_1-3. See
+``docs/perception.md``."""
 
 CALIBRATION_FOLDS = 3
 
