@@ -87,12 +87,15 @@ def test_eval_detection_on_held_out_real_data(capsys: pytest.CaptureFixture[str]
         pytest.skip(f"real leg_tracker data not found in {LEG_TRACKER} (set ATTENDANT_DATA)")
     assert main(["eval", "detection", "--positive", str(pos), "--negative", f"{neg}@0.85:1", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert set(result) >= {"precision", "recall", "f1", "clusters"}
+    assert set(result) >= {"precision", "recall", "f1", "clusters", "false_positive_rate", "f1_negatives_1_in_50"}
     assert result["clusters"] > 3000
-    # Floors below the shipped model's measured figures on this held-out data (recall 0.76,
-    # F1 0.74; the previous 17-feature model: recall 0.55, F1 0.63).
-    assert result["recall"] > 0.70
-    assert result["f1"] > 0.68
+    # Floors below the shipped model's measured figures on this held-out data (recall 0.70,
+    # F1 0.76, 1.2 % of the non-legs called legs; the previous model: recall 0.76, F1 0.74).
+    assert result["recall"] > 0.65
+    assert result["f1"] > 0.72
+    assert 0.0 < result["false_positive_rate"] < 0.02
+    # Fewer non-legs per leg (leg_tracker's 1-in-50 test) can only raise F1.
+    assert result["f1_negatives_1_in_50"] > result["f1"]
 
 
 def test_bench_perception_prints_json(capsys: pytest.CaptureFixture[str]) -> None:

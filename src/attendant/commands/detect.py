@@ -14,6 +14,9 @@ from attendant.cli import Command
 from attendant.errors import AttendantError
 
 _LEG_TRACKER = "leg_tracker"
+DEFAULT_SIM_SCANS = 1500
+"""Simulated shin scans added to the real recordings by ``train detector`` and ``eval detection-lobo``
+(chosen by leave-one-bag-out and the simulated tracking: see ``docs/perception.md``)."""
 
 
 def _detector(model: Path | None, threshold: float | None) -> Any:
@@ -124,7 +127,10 @@ def _emit(result: dict[str, Any], as_json: bool) -> None:
 def _add_train(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, help="model file to write (default: the shipped model in the package)")
     parser.add_argument(
-        "--sim-scans", type=int, default=2000, help="simulated shin scans to add (default 2000; 0: none)"
+        "--sim-scans",
+        type=int,
+        default=DEFAULT_SIM_SCANS,
+        help=f"simulated shin scans to add (default {DEFAULT_SIM_SCANS}; 0: none)",
     )
     parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
     parser.add_argument("--features", help="comma-separated feature names (default: all but the range-dependent ones)")
@@ -221,7 +227,12 @@ def _add_lobo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--train-fraction", type=float, default=0.7, help="first part of the negative bag to train on (default 0.7)"
     )
-    parser.add_argument("--sim-scans", type=int, default=2000, help="simulated shin scans to add (default 2000)")
+    parser.add_argument(
+        "--sim-scans",
+        type=int,
+        default=DEFAULT_SIM_SCANS,
+        help=f"simulated shin scans to add (default {DEFAULT_SIM_SCANS})",
+    )
     parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
     parser.add_argument("--features", help="comma-separated feature names (default: the default model's)")
     parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
