@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from attendant.sim.clearance import point_segments_distance
 from attendant.types import Pose2D
 from attendant.world.furniture import SeatKind
 from attendant.world.scenario import Action, PersonSpec, Scenario, Sit, Stand, Walk
@@ -74,13 +75,11 @@ def _path_xy(person: PersonSpec) -> np.ndarray:
 
 def passing_distance_m(path_xy_m: np.ndarray, point_xy_m: tuple[float, float]) -> float:
     """The closest distance (m) between the polyline ``path_xy_m`` ``(K, 2)`` and a point."""
-    p = np.asarray(point_xy_m, dtype=np.float64)
+    x, y = point_xy_m
     if path_xy_m.shape[0] == 1:
-        return float(np.hypot(*(path_xy_m[0] - p)))
-    a, b = path_xy_m[:-1], path_xy_m[1:]
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0.0, 1.0)
-    return float(np.min(np.hypot(*(a + t[:, None] * ab - p).T)))
+        return math.hypot(float(path_xy_m[0, 0]) - x, float(path_xy_m[0, 1]) - y)
+    segments = np.concatenate([path_xy_m[:-1], path_xy_m[1:]], axis=1)  # (K - 1, 4)
+    return float(point_segments_distance(x, y, segments).min())
 
 
 def _jitter_script(
