@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from attendant.system.safety import SeparationConfig, limit_closing_speed
+from attendant.system.safety import SeatedTimer, SeparationConfig, limit_closing_speed
 from attendant.types import Pose2D, Track, Twist2D
 
 
@@ -60,3 +60,37 @@ def test_an_unseen_coasting_walker_gets_no_credit_for_moving_on() -> None:
 def test_invalid_config_rejected() -> None:
     with pytest.raises(ValueError, match="robot_brake_mps2"):
         SeparationConfig(robot_brake_mps2=0.0)
+    with pytest.raises(ValueError, match="seated_release_speed_mps"):
+        SeparationConfig(still_speed_mps=0.2, seated_release_speed_mps=0.1)
+
+
+def test_a_seated_target_stays_seated_through_a_speed_blip_but_not_when_leaving() -> None:
+    timer = SeatedTimer(CFG)
+    dt = 0.025
+    t = 0.0
+    # sitting but still moving (lowering, shuffling): not yet seated
+    for _ in range(40):
+        t += dt
+        assert not timer.update(t, 0.2, sitting=True)
+    # still for still_time_s: seated
+    states = []
+    for _ in range(round(CFG.still_time_s / dt) + 2):
+        t += dt
+        states.append(timer.update(t, 0.05, sitting=True))
+    assert not states[0] and states[-1]
+    # a jitter of the tracked legs above still_speed but below the release speed: still seated
+    t += dt
+    assert timer.update(t, 0.25, sitting=True)
+    t += dt
+    assert timer.update(t, 0.05, sitting=True)
+    # stepping off, or the state leaving Sitting: no longer seated, and the timer starts over
+    t += dt
+    assert not timer.update(t, CFG.seated_release_speed_mps, sitting=True)
+    t += dt
+    assert not timer.update(t, 0.0, sitting=True)
+    for _ in range(round(CFG.still_time_s / dt) + 2):
+        t += dt
+        timer.update(t, 0.0, sitting=True)
+    assert timer.update(t + dt, 0.0, sitting=True)
+    assert not timer.update(t + 2 * dt, 0.0, sitting=False)
+    assert not timer.update(t + 3 * dt, float("nan"), sitting=True)

@@ -42,7 +42,7 @@ from attendant.navigation.trajectory import Trajectory
 from attendant.perception.detector import PeopleDetector
 from attendant.recognition.state_machine import StateMachine
 from attendant.system.config import AttendantConfig
-from attendant.system.safety import limit_closing_speed, limit_speed_to_points, retreat_velocity
+from attendant.system.safety import SeatedTimer, limit_closing_speed, limit_speed_to_points, retreat_velocity
 from attendant.system.scan_points import scan_points_map
 from attendant.system.watchdog import check_inputs
 from attendant.tracking.lock import TargetLock
@@ -214,7 +214,7 @@ class Attendant:
         self._plan_retry_s = -math.inf
         self._frame_points: FloatArray = np.zeros((0, 2))
         self._away_memo: dict[bytes, FloatArray] = {}
-        self._still_since_s: float | None = None
+        self._seated = SeatedTimer(config.separation)
         self._arrived_at: Pose2D | None = None
 
     @property
@@ -483,11 +483,7 @@ class Attendant:
         sep = self.config.separation
         pose, target = frame.pose, frame.target
         nearby = [t for t in frame.tracks if t.track_id != target.track_id] + [target]
-        if target.speed_mps >= sep.still_speed_mps or self._state is not HumanState.SITTING:
-            self._still_since_s = None
-        elif self._still_since_s is None:
-            self._still_since_s = self._last_stamp_s
-        settled = self._still_since_s is not None and self._last_stamp_s - self._still_since_s >= sep.still_time_s
+        settled = self._seated.update(self._last_stamp_s, target.speed_mps, self._state is HumanState.SITTING)
         seated = frozenset({target.track_id}) if settled else frozenset()
         rx, ry = retreat_velocity(pose, nearby, sep, seated)
         if rx or ry:

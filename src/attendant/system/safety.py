@@ -42,6 +42,9 @@ class SeparationConfig:
             ``seated_separation_m``) only once slower than ``still_speed_mps`` (m/s) for
             ``still_time_s`` (s): while they turn, shuffle back and lower themselves, their legs
             still move and the full separation holds.
+        seated_release_speed_mps: once counted as seated, the target stays so while recognised
+            as seated and slower than this (m/s): a blip of the seated legs' tracked speed must
+            not push the robot off its waiting position (see :class:`SeatedTimer`).
         retreat_gain_per_s: how fast the robot backs off per metre of lost separation (1/s).
         retreat_max_mps: the fastest it backs off (m/s).
         retreat_lookahead_s: how far ahead a person's approach is extrapolated (s).
@@ -57,6 +60,7 @@ class SeparationConfig:
     seated_separation_m: float = 0.42
     still_speed_mps: float = 0.15
     still_time_s: float = 1.5
+    seated_release_speed_mps: float = 0.3
     retreat_gain_per_s: float = 2.0
     retreat_max_mps: float = 0.8
     retreat_lookahead_s: float = 0.6
@@ -65,6 +69,39 @@ class SeparationConfig:
 
     def __post_init__(self) -> None:
         require_positive(self, *vars(self))
+        if self.seated_release_speed_mps < self.still_speed_mps:
+            raise ValueError(
+                f"seated_release_speed_mps ({self.seated_release_speed_mps}) must be at least "
+                f"still_speed_mps ({self.still_speed_mps})"
+            )
+
+
+class SeatedTimer:
+    """Whether the target counts as seated for the separation rule, with hysteresis.
+
+    Seated once recognised as sitting and slower than ``still_speed_mps`` for ``still_time_s``;
+    then seated until the recognised state leaves Sitting or the tracked speed reaches
+    ``seated_release_speed_mps`` (a seated person's tracked legs jitter; one who stands up
+    and steps off moves faster). A non-finite speed changes nothing.
+    """
+
+    def __init__(self, cfg: SeparationConfig) -> None:
+        self.cfg = cfg
+        self._still_since_s: float | None = None
+
+    def update(self, stamp_s: float, speed_mps: float, sitting: bool) -> bool:
+        """Advance to ``stamp_s`` (s) with the target's tracked speed (m/s); whether it counts as seated."""
+        cfg = self.cfg
+        seated = self._seated(stamp_s)
+        limit = cfg.seated_release_speed_mps if seated else cfg.still_speed_mps
+        if not sitting or speed_mps >= limit:
+            self._still_since_s = None
+        elif self._still_since_s is None:
+            self._still_since_s = stamp_s
+        return self._seated(stamp_s)
+
+    def _seated(self, stamp_s: float) -> bool:
+        return self._still_since_s is not None and stamp_s - self._still_since_s >= self.cfg.still_time_s
 
 
 def limit_closing_speed(
