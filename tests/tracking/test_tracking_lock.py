@@ -155,6 +155,48 @@ def test_identity_swap_at_a_standing_bystander_is_undone() -> None:
     assert stopped.target_id == 1 and stopped.reacquisitions == 0
 
 
+def _hidden_bystander_run(new_track: bool) -> TargetLock:
+    """The target walks at 1 m/s to x = 3 m and stops there (at a seat) beside a bystander at (2.6, 0.6).
+
+    At t = 2 s the target's track jumps onto the bystander (whose own track coasts: hidden
+    behind the target) and stands there; with ``new_track`` the target is tracked on as a new track.
+    """
+    lock = TargetLock(LockConfig())
+    for k in range(50):
+        t = 0.1 * k
+        bystander = _track(2, t, 2.6, 0.6, coasting=t >= 2.0)
+        if t < 2.0:
+            tracks = [_moving(1, t, 1.0 + t, 0.0, 1.0), bystander]
+        else:
+            tracks = [_track(1, t, 2.62, 0.58), bystander]
+            if new_track:
+                tracks.append(_track(3, t, 3.0, 0.0))
+        lock.update(tracks, t, None)
+    return lock
+
+
+def test_a_swap_onto_a_hidden_bystander_is_undone_though_the_target_stopped() -> None:
+    swapped = _hidden_bystander_run(new_track=True)
+    assert swapped.target_id == 3 and swapped.reacquisitions == 1
+    # without a new track where the target went, the lock stays (no one to hand over to)
+    alone = _hidden_bystander_run(new_track=False)
+    assert alone.target_id == 1 and alone.reacquisitions == 0
+
+
+def test_a_target_who_walks_up_to_a_bystander_keeps_the_lock() -> None:
+    # the target walks to the bystander and stands beside them (0.3 m); a new track elsewhere
+    # (clutter beyond the bystander, farther from where the target was heading) takes nothing
+    lock = TargetLock(LockConfig())
+    for k in range(50):
+        t = 0.1 * k
+        tx = 1.0 + min(t, 1.3)
+        tracks = [_moving(1, t, tx, 0.5, 1.0 if t < 1.3 else 0.0), _track(2, t, 2.6, 0.6, coasting=t >= 1.3)]
+        if t >= 1.3:
+            tracks.append(_track(3, t, 3.4, 1.8))
+        lock.update(tracks, t, None)
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
 def test_a_target_last_seen_still_stays_coasting_longer_than_a_walker() -> None:
     for speed, expected in ((0.0, LockState.COASTING), (1.0, LockState.LOST)):
         lock = TargetLock(LockConfig(lost_after_s=2.5, still_lost_after_s=20.0))

@@ -34,7 +34,11 @@ from then) while the target's track has lost that velocity: by ``identity_stop_c
 for a newborn, or by coming to stand within ``identity_swap_radius_m`` of where the standing
 one stood (the two swapped places), for ``identity_updates`` updates in a row. A target who
 stops, turns or sits keeps the lock: the other then does not move as the target did; a
-companion walking beside the target is not watched (neither newborn nor standing).
+companion walking beside the target is not watched (neither newborn nor standing). One swap
+needs no motion: the target walks in front of a bystander who is hidden behind them, their
+track takes the bystander's legs and stands there (the bystander's own track coasts), and the
+target, arriving at a seat, stops as a new track; a newborn nearer the prediction then takes
+over when the target's track stands where that bystander stood (see ``_swapped``).
 """
 
 from __future__ import annotations
@@ -142,6 +146,7 @@ class TargetLock:
         self._history: deque[Track] = deque()
         self._watches: list[_Watch] = []
         self._first_seen_s: dict[int, float] = {}
+        self._standing_spots: dict[int, tuple[float, float, float]] = {}  # id -> (x, y, last stamp)
 
     @property
     def target_id(self) -> int | None:
@@ -183,8 +188,19 @@ class TargetLock:
         else:
             self._keep(by_id.get(self._target_id), tracks, stamp_s)
             self._check_identity(by_id, stamp_s)
+        self._note_standing(tracks, stamp_s)
         self._known_ids.update(by_id)
         return self._state
+
+    def _note_standing(self, tracks: Sequence[Track], stamp_s: float) -> None:
+        """Remember where other people stood (for ``identity_check_s[1]`` after they were last seen there)."""
+        for t in tracks:
+            if self._standing_other(t):
+                self._standing_spots[t.track_id] = (t.x_m, t.y_m, stamp_s)
+            elif not t.coasting:
+                self._standing_spots.pop(t.track_id, None)  # measured and moving (or the target)
+        horizon = self.config.identity_check_s[1]
+        self._standing_spots = {i: v for i, v in self._standing_spots.items() if stamp_s - v[2] <= horizon}
 
     def _check_identity(self, by_id: dict[int, Track], stamp_s: float) -> None:
         """Watch tracks that come near the target; move the lock when the tracker swapped identities."""
@@ -213,11 +229,16 @@ class TargetLock:
         ]
         if target is None or target.coasting:
             return
+        vanished = [
+            (x, y)
+            for i, (x, y, _) in self._standing_spots.items()
+            if i != target.track_id and (i not in by_id or by_id[i].coasting)
+        ]
         for w in self._watches:
             other = by_id[w.track_id]
             if stamp_s - w.since_s < cfg.identity_check_s[0] or other.coasting or other.track_id == target.track_id:
                 continue
-            w.evidence = w.evidence + 1 if self._swapped(target, other, w, stamp_s) else 0
+            w.evidence = w.evidence + 1 if self._swapped(target, other, w, stamp_s, vanished) else 0
             if w.evidence >= cfg.identity_updates:
                 self._handovers += 1
                 self._watches = []
@@ -225,7 +246,9 @@ class TargetLock:
                 self._follow(other)
                 return
 
-    def _swapped(self, target: Track, other: Track, watch: _Watch, stamp_s: float) -> bool:
+    def _swapped(
+        self, target: Track, other: Track, watch: _Watch, stamp_s: float, vanished: Sequence[tuple[float, float]]
+    ) -> bool:
         """Whether ``other`` now moves as the target did and the target's track has stopped.
 
         ``other`` must be nearer than the target's track to the constant-velocity prediction
@@ -235,12 +258,29 @@ class TargetLock:
         A newborn ``other`` must take the target's motion while the target's track lost it by
         ``identity_stop_change_mps``; an ``other`` who stood there must in addition have left
         the target's track standing where they stood (the positions swapped).
+
+        A newborn ``other`` nearer the prediction (and no farther from the reference position
+        than the target could have walked, plus ``identity_watch_radius_m``) also takes over,
+        whatever its velocity (the target may have stopped right then, at a seat), when the
+        target's track, which was
+        elsewhere at the reference time, now stands within ``identity_swap_radius_m`` of where a
+        standing person stood whose own track has since vanished or coasts (``vanished``): the
+        target's track took that person's legs, the classic swap at a bystander hidden behind
+        the target.
         """
         cfg, ref = self.config, watch.reference
         dt = stamp_s - ref.stamp_s
         px, py = ref.x_m + ref.vx_mps * dt, ref.y_m + ref.vy_mps * dt
         d_other = math.hypot(other.x_m - px, other.y_m - py)
         d_target = math.hypot(target.x_m - px, target.y_m - py)
+        reach = ref.speed_mps * dt + cfg.identity_watch_radius_m  # how far the target can have got
+        if watch.newborn and d_other < d_target and math.hypot(other.x_m - ref.x_m, other.y_m - ref.y_m) <= reach:
+            r = cfg.identity_swap_radius_m
+            if target.speed_mps < cfg.still_speed_mps and any(
+                math.hypot(target.x_m - x, target.y_m - y) <= r < math.hypot(ref.x_m - x, ref.y_m - y)
+                for x, y in vanished
+            ):
+                return True
         dv_other = math.hypot(other.vx_mps - ref.vx_mps, other.vy_mps - ref.vy_mps)
         dv_target = math.hypot(target.vx_mps - ref.vx_mps, target.vy_mps - ref.vy_mps)
         # a newborn's velocity is still uncertain: allow for two standard deviations of it
