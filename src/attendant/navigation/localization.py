@@ -254,7 +254,7 @@ class LikelihoodField:
 
 
 @functools.lru_cache(maxsize=32)
-def _beam_directions(num_beams: int, angle_min_rad: float, angle_increment_rad: float) -> tuple[FloatArray, FloatArray]:
+def beam_directions(num_beams: int, angle_min_rad: float, angle_increment_rad: float) -> tuple[FloatArray, FloatArray]:
     """Cosines and sines ``(N,)`` of a scanner's beam angles (a scanner's layout never changes)."""
     a = angle_min_rad + angle_increment_rad * np.arange(num_beams, dtype=np.float64)
     return np.cos(a), np.sin(a)
@@ -287,7 +287,7 @@ def scan_endpoints_base(
             continue
         if valid.size > max_beams_per_scan:
             valid = valid[even_subset(valid.size, max_beams_per_scan)]
-        cos_a, sin_a = _beam_directions(scan.num_beams, scan.angle_min_rad, scan.angle_increment_rad)
+        cos_a, sin_a = beam_directions(scan.num_beams, scan.angle_min_rad, scan.angle_increment_rad)
         r = scan.ranges_m[valid]
         x, y = r * cos_a[valid], r * sin_a[valid]
         c, s = math.cos(mount.yaw_rad), math.sin(mount.yaw_rad)

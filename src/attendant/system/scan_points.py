@@ -9,13 +9,12 @@ mount is skipped (its points cannot be placed), the others still count.
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from attendant.navigation.localization import even_subset
+from attendant.navigation.localization import beam_directions, even_subset
 from attendant.types import FloatArray, LaserScan, Pose2D
 
 
@@ -25,8 +24,8 @@ def _layout(
 ) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
     """The kept beam indices ``(K,)`` of a scanner layout and their cosines and sines ``(K,)``."""
     idx = even_subset(num_beams, min(keep, num_beams))
-    angles = angle_min_rad + angle_increment_rad * idx.astype(np.float64)
-    return idx, np.cos(angles), np.sin(angles)
+    cos_a, sin_a = beam_directions(num_beams, angle_min_rad, angle_increment_rad)
+    return idx, cos_a[idx], sin_a[idx]
 
 
 def scan_points_map(scans: Sequence[LaserScan], pose: Pose2D, beams_per_scan: int) -> FloatArray:
@@ -36,23 +35,15 @@ def scan_points_map(scans: Sequence[LaserScan], pose: Pose2D, beams_per_scan: in
     """
     chunks = []
     for scan in scans:
-        mount = scan.mount
-        if mount is None or scan.num_beams == 0:
+        if scan.mount is None or scan.num_beams == 0:
             continue
         idx, cos_a, sin_a = _layout(scan.num_beams, scan.angle_min_rad, scan.angle_increment_rad, beams_per_scan)
         r = scan.ranges_m[idx]
         ok = np.isfinite(r) & (r >= scan.range_min_m) & (r <= scan.range_max_m)
-        r, cos_a, sin_a = r[ok], cos_a[ok], sin_a[ok]
+        r = r[ok]
         # the scanner's pose in the map: the robot's pose composed with the mount
-        yaw = pose.yaw_rad + mount.yaw_rad
-        cp, sp = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-        ox = pose.x_m + cp * mount.x_m - sp * mount.y_m
-        oy = pose.y_m + sp * mount.x_m + cp * mount.y_m
-        c, s = math.cos(yaw), math.sin(yaw)
-        out = np.empty((r.size, 2))
-        out[:, 0] = ox + r * (c * cos_a - s * sin_a)
-        out[:, 1] = oy + r * (s * cos_a + c * sin_a)
-        chunks.append(out)
+        sensor = pose.compose(scan.mount)
+        chunks.append(sensor.transform_points(np.column_stack([r * cos_a[ok], r * sin_a[ok]])))
     if not chunks:
         return np.zeros((0, 2))
     return np.vstack(chunks) if len(chunks) > 1 else chunks[0]
