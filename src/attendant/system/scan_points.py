@@ -9,6 +9,7 @@ mount is skipped (its points cannot be placed), the others still count.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -40,10 +41,15 @@ def scan_points_map(scans: Sequence[LaserScan], pose: Pose2D, beams_per_scan: in
         idx, cos_a, sin_a = _layout(scan.num_beams, scan.angle_min_rad, scan.angle_increment_rad, beams_per_scan)
         r = scan.ranges_m[idx]
         ok = np.isfinite(r) & (r >= scan.range_min_m) & (r <= scan.range_max_m)
-        r = r[ok]
-        # the scanner's pose in the map: the robot's pose composed with the mount
+        r, cos_a, sin_a = r[ok], cos_a[ok], sin_a[ok]
+        # the scanner's pose in the map: the robot's pose composed with the mount; the beam
+        # directions are rotated by it directly (no (N, 2) local array on this 40 Hz path)
         sensor = pose.compose(scan.mount)
-        chunks.append(sensor.transform_points(np.column_stack([r * cos_a[ok], r * sin_a[ok]])))
+        c, s = math.cos(sensor.yaw_rad), math.sin(sensor.yaw_rad)
+        out = np.empty((r.size, 2))
+        out[:, 0] = sensor.x_m + r * (c * cos_a - s * sin_a)
+        out[:, 1] = sensor.y_m + r * (s * cos_a + c * sin_a)
+        chunks.append(out)
     if not chunks:
         return np.zeros((0, 2))
     return np.vstack(chunks) if len(chunks) > 1 else chunks[0]
