@@ -92,6 +92,11 @@ def _select(features: FloatArray, columns: NDArray[np.int64]) -> FloatArray:
     return np.asarray(features, dtype=np.float64)[:, columns]
 
 
+def _columns(all_feature_names: Sequence[str], names: Sequence[str]) -> NDArray[np.int64]:
+    """Indices ``(len(names),)`` of ``names`` among ``all_feature_names``."""
+    return np.array([all_feature_names.index(n) for n in names], dtype=np.int64)
+
+
 @dataclass
 class RbfSvmLegClassifier:
     """RBF-SVM leg classifier (see the module docstring).
@@ -125,7 +130,7 @@ class RbfSvmLegClassifier:
         from sklearn.svm import SVC
 
         self.feature_names_ = tuple(self.feature_names)
-        self.columns_ = np.array([self.all_feature_names.index(n) for n in self.feature_names_], dtype=np.int64)
+        self.columns_ = _columns(self.all_feature_names, self.feature_names_)
         x = _select(features, self.columns_)
         self.mean_ = x.mean(axis=0)
         self.scale_ = np.where(x.std(axis=0) > 1e-12, x.std(axis=0), 1.0)
@@ -153,7 +158,7 @@ class RbfSvmLegClassifier:
         names = tuple(str(n) for n in arrays["feature_names"])
         clf = cls(feature_names=names, all_feature_names=tuple(all_feature_names))
         clf.feature_names_ = names
-        clf.columns_ = np.array([clf.all_feature_names.index(n) for n in names], dtype=np.int64)
+        clf.columns_ = _columns(clf.all_feature_names, names)
         clf.mean_ = np.asarray(arrays["mean"], dtype=np.float64)
         clf.scale_ = np.asarray(arrays["scale"], dtype=np.float64)
         clf.gamma_ = float(np.asarray(arrays["gamma"]))
@@ -244,7 +249,7 @@ class TreeEnsembleLegClassifier:
                 f"depth must be in 1..{_MAX_TABLE_DEPTH}: trees deeper than {_MAX_TABLE_DEPTH} are not supported"
             )
         self.feature_names_ = tuple(self.feature_names)
-        self.columns_ = np.array([self.all_feature_names.index(n) for n in self.feature_names_], dtype=np.int64)
+        self.columns_ = _columns(self.all_feature_names, self.feature_names_)
         x = _select(features, self.columns_)
         weights = np.ones(labels.shape[0])
         if self.balanced:
@@ -299,7 +304,7 @@ class TreeEnsembleLegClassifier:
         names = tuple(str(n) for n in arrays["feature_names"])
         clf = cls(feature_names=names, all_feature_names=tuple(all_feature_names))
         clf.feature_names_ = names
-        clf.columns_ = np.array([clf.all_feature_names.index(n) for n in names], dtype=np.int64)
+        clf.columns_ = _columns(clf.all_feature_names, names)
         clf.tree_feature_ = np.asarray(arrays["tree_feature"], dtype=np.int64)
         clf.tree_threshold_ = np.asarray(arrays["tree_threshold"], dtype=np.float64)
         clf.tree_left_ = np.asarray(arrays["tree_left"], dtype=np.int64)
