@@ -8,10 +8,13 @@ import json
 import os
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from attendant.cli import Command
 from attendant.errors import AttendantError
+
+if TYPE_CHECKING:
+    from attendant.perception.training import ClassifierChoice, SimDataConfig
 
 _LEG_TRACKER = "leg_tracker"
 DEFAULT_SIM_SCANS = 1500
@@ -127,14 +130,6 @@ def _emit(result: dict[str, Any], as_json: bool) -> None:
 def _add_train(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, help="model file to write (default: the shipped model in the package)")
     parser.add_argument(
-        "--sim-scans",
-        type=int,
-        default=DEFAULT_SIM_SCANS,
-        help=f"simulated shin scans to add (default {DEFAULT_SIM_SCANS}; 0: none)",
-    )
-    parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
-    parser.add_argument("--features", help="comma-separated feature names (default: all but the range-dependent ones)")
-    parser.add_argument(
         "--positive",
         nargs="+",
         metavar="BAG",
@@ -149,23 +144,42 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="leave the unlabelled clusters of the positive bags out (default: they are non-legs)",
     )
+    _add_model_options(parser)
+
+
+def _add_model_options(parser: argparse.ArgumentParser) -> None:
+    """The options ``train detector`` and ``eval detection-lobo`` share: what is trained, and how."""
+    parser.add_argument(
+        "--sim-scans",
+        type=int,
+        default=DEFAULT_SIM_SCANS,
+        help=f"simulated shin scans to add (default {DEFAULT_SIM_SCANS}; 0: none)",
+    )
+    parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
+    parser.add_argument(
+        "--features",
+        help="comma-separated feature names (default: the shipped model's, all but the range-dependent ones)",
+    )
     parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataConfig]:
+    """The classifier choice and the simulated data of the model options (see :func:`_add_model_options`)."""
+    from attendant.perception.training import DEFAULT_FEATURES, ClassifierChoice, SimDataConfig
+
+    if args.sim_scans < 0:
+        raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
+    features = tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
+    return ClassifierChoice(args.classifier, features), SimDataConfig(scans=args.sim_scans, seed=args.seed)
 
 
 def _run_train(args: argparse.Namespace) -> int:
     from attendant.perception.classifier import classifier_kind, save_classifier
     from attendant.perception.detector import default_model_path
     from attendant.perception.features import FEATURE_NAMES
-    from attendant.perception.training import (
-        DEFAULT_FEATURES,
-        ClassifierChoice,
-        SimDataConfig,
-        TrainingConfig,
-        data_root,
-        train_leg_classifier,
-    )
+    from attendant.perception.training import TrainingConfig, data_root, train_leg_classifier
 
     root = Path(data_root()) / _LEG_TRACKER
     positive = args.positive
@@ -177,15 +191,13 @@ def _run_train(args: argparse.Namespace) -> int:
             negative = [f"{root / 'negative_2.bag'}@0:0.7"]
     else:
         positive, negative = [], []
-    features = tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
-    if args.sim_scans < 0:
-        raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
     try:
+        choice, sim = _model_choice(args)
         config = TrainingConfig(
             positive=tuple(_parts(positive)),
             negative=tuple(_parts(negative)),
-            sim=SimDataConfig(scans=args.sim_scans, seed=args.seed),
-            choice=ClassifierChoice(args.classifier, features),
+            sim=sim,
+            choice=choice,
             unlabelled_as_negative=not args.ignore_unlabelled,
             negative_ratio=args.negative_ratio,
             seed=args.seed,
@@ -227,41 +239,21 @@ def _add_lobo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--train-fraction", type=float, default=0.7, help="first part of the negative bag to train on (default 0.7)"
     )
-    parser.add_argument(
-        "--sim-scans",
-        type=int,
-        default=DEFAULT_SIM_SCANS,
-        help=f"simulated shin scans to add (default {DEFAULT_SIM_SCANS})",
-    )
-    parser.add_argument("--classifier", choices=("boosted_trees", "rbf_svm"), default="boosted_trees")
-    parser.add_argument("--features", help="comma-separated feature names (default: the default model's)")
-    parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_model_options(parser)
 
 
 def _run_lobo(args: argparse.Namespace) -> int:
     from attendant.perception.evaluation import scores_from_counts
-    from attendant.perception.training import (
-        DEFAULT_FEATURES,
-        ClassifierChoice,
-        SimDataConfig,
-        TrainingConfig,
-        data_root,
-        leave_one_bag_out,
-    )
+    from attendant.perception.training import TrainingConfig, data_root, leave_one_bag_out
 
     root = Path(data_root()) / _LEG_TRACKER
     positive = args.positive or [str(root / f"positive_{i}_extracted.bag") for i in (1, 2, 3, 4)]
     negative = args.negative or str(root / "negative_2.bag")
-    if args.sim_scans < 0:
-        raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
     try:
+        choice, sim = _model_choice(args)
         config = TrainingConfig(
-            sim=SimDataConfig(scans=args.sim_scans, seed=args.seed),
-            choice=ClassifierChoice(
-                args.classifier, tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
-            ),
+            sim=sim,
+            choice=choice,
             negative_ratio=args.negative_ratio,
             seed=args.seed,
         )
