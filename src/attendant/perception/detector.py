@@ -274,7 +274,7 @@ class PeopleDetector:
         return out
 
     def _waist_points(self, scans: Sequence[LaserScan]) -> list[tuple[Pose2D, FloatArray, NDArray[np.int64]]]:
-        """Per waist scan: its mount, its points ``(M, 2)`` in the base frame and their cluster ids ``(M,)``."""
+        """Per waist scan: its mount, its points ``(M, 2)`` in the scanner's frame and their cluster ids ``(M,)``."""
         out = []
         for scan in scans:
             if self._is_leg_scan(scan):
@@ -284,7 +284,7 @@ class PeopleDetector:
                 continue
             mount = scan.mount or Pose2D(0.0, 0.0, 0.0)
             ids = np.repeat(np.arange(seg.num_clusters), seg.counts)
-            out.append((mount, mount.transform_points(seg.points_xy_m), ids))
+            out.append((mount, seg.points_xy_m, ids))
         return out
 
     def _torso_yaws(
@@ -296,21 +296,22 @@ class PeopleDetector:
         fitted (the fuller view of the torso); all people's torsos are fitted in one batch.
         """
         r = self.config.torso_search_radius_m
-        chosen: list[tuple[int, Pose2D, FloatArray] | None] = []
-        for x, y, _ in people:
+        views: list[tuple[int, Pose2D, FloatArray]] = []  # (person, mount, contour in the scanner's frame)
+        for i, (x, y, _) in enumerate(people):
             best: tuple[int, Pose2D, FloatArray] | None = None
             for mount, pts, ids in waist:
-                near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) < r
-                if int(near.sum()) < max(self.config.torso.min_points, best[0] + 1 if best else 0):
+                px, py = mount.inverse().transform_points(np.array([[x, y]]))[0]
+                near = np.hypot(pts[:, 0] - px, pts[:, 1] - py) < r
+                if int(near.sum()) < self.config.torso.min_points:
                     continue
                 # Keep the cluster holding most of the nearby points (the torso, not a wall behind it).
-                cluster = int(np.bincount(ids[near]).argmax())
-                sel = near & (ids == cluster)
-                if best is None or int(sel.sum()) > best[0]:
-                    best = (int(sel.sum()), mount, pts[sel])
-            chosen.append(best)
-        views = [(i, v[1], v[2]) for i, v in enumerate(chosen) if v is not None]
-        fits = fit_torsos([mount.inverse().transform_points(contour) for _, mount, contour in views], self.config.torso)
+                sel = near & (ids == int(np.bincount(ids[near]).argmax()))
+                count = int(sel.sum())
+                if best is None or count > best[0]:
+                    best = (count, mount, pts[sel])
+            if best is not None:
+                views.append((i, best[1], best[2]))
+        fits = fit_torsos([contour for _, _, contour in views], self.config.torso)
         out: list[tuple[float | None, float | None]] = [(None, None)] * len(people)
         for (i, mount, _), fit in zip(views, fits, strict=True):
             if fit is not None:
