@@ -262,11 +262,10 @@ class TargetLock:
         A newborn ``other`` nearer the prediction (and no farther from the reference position
         than the target could have walked, plus ``identity_watch_radius_m``) also takes over,
         whatever its velocity (the target may have stopped right then, at a seat), when the
-        target's track, which was
-        elsewhere at the reference time, now stands within ``identity_swap_radius_m`` of where a
-        standing person stood whose own track has since vanished or coasts (``vanished``): the
-        target's track took that person's legs, the classic swap at a bystander hidden behind
-        the target.
+        target's track, which was elsewhere at the reference time, now stands within
+        ``identity_swap_radius_m`` of where a standing person stood whose own track has since
+        vanished or coasts (``vanished``): the target's track took that person's legs, the
+        classic swap at a bystander hidden behind the target.
         """
         cfg, ref = self.config, watch.reference
         dt = stamp_s - ref.stamp_s
