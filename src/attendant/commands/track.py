@@ -112,21 +112,27 @@ def _report(args: argparse.Namespace) -> Any:
         raise AttendantError(f"--report-coast-s / --min-confidence: {exc}") from None
 
 
-def _run_track(args: argparse.Namespace) -> int:
+def _tracked(args: argparse.Namespace, recording: Any) -> Any:
+    """The tracker's results over ``recording``, one per scan, with the command line's detector and options."""
     import time
 
     from attendant.tracking.pipeline import track_recording
 
-    recording = _load(args, None)
-    lines = [CSV_HEADER]
-    for result in track_recording(
+    return track_recording(
         recording,
         _detector(args.model, args.leg_threshold),
         _tracker_config(args),
         time.perf_counter,
         _static(args),
         _report(args),
-    ):
+    )
+
+
+def _run_track(args: argparse.Namespace) -> int:
+
+    recording = _load(args, None)
+    lines = [CSV_HEADER]
+    for result in _tracked(args, recording):
         for t in result.tracks:
             lines.append(
                 f"{result.stamp_ns},{t.track_id},{t.x_m:.4f},{t.y_m:.4f},{t.vx_mps:.4f},{t.vy_mps:.4f},{t.yaw_rad:.4f}"
@@ -153,10 +159,8 @@ def _finite(value: float) -> float | None:
 
 
 def _run_eval(args: argparse.Namespace) -> int:
-    import time
 
     from attendant.experiments.clearmot import ClearMot, in_bearing_window
-    from attendant.tracking.pipeline import track_recording
 
     recording = _load(args, args.gt_topic)
     if not recording.ground_truth:
@@ -172,14 +176,7 @@ def _run_eval(args: argparse.Namespace) -> int:
             raise AttendantError(f"--bearing-window: need MIN < MAX, got {args.bearing_window}")
         window = (lo, hi)
     seconds = []
-    for result in track_recording(
-        recording,
-        _detector(args.model, args.leg_threshold),
-        _tracker_config(args),
-        time.perf_counter,
-        _static(args),
-        _report(args),
-    ):
+    for result in _tracked(args, recording):
         seconds.append(result.seconds)
         gt = recording.ground_truth.get(result.index)
         if gt is None and not args.fp_every_scan:
