@@ -67,6 +67,12 @@ class AttendantConfig:
             disc and by the separation rule rather than as a static obstacle (m).
         safety_beams_per_scan: beams of each scan the controller's stop check looks at
             (360 of a UTM-30LX's 1081: a point every 0.75 deg, 2.6 cm apart at 2 m).
+        safety_range_m: scan points farther than this from their scanner are left out of the
+            safety checks (m): the stop check looks ``controller.check_horizon_s`` ahead at
+            most at ``controller.max_speed_mps`` (1.0 m in 1 s) plus the footprint, and a
+            speed limit towards a point only bites within the braking distance; it must be
+            at least the former plus ``planner.robot_radius_m`` and 0.5 m for the scanner's
+            offset from the centre and the points around the footprint's edge.
         velocity_mismatch_mps: plans start from the last command unless odometry's velocity
             (low-passed) differs from it by more than this (m/s).
         velocity_filter_s: time constant of that low-pass filter (s; 0: none).
@@ -102,6 +108,7 @@ class AttendantConfig:
     velocity_mismatch_mps: float = 0.3
     velocity_filter_s: float = 0.1
     safety_beams_per_scan: int = 360
+    safety_range_m: float = 2.5
     person_points_radius_m: float = 0.6
     follow_lead_max_m: float = 0.8
     goal_search_radius_m: float = 1.0
@@ -150,6 +157,11 @@ class AttendantConfig:
             "goal_search_radius_m",
             "person_points_radius_m",
         )
+        reach = self.controller.max_speed_mps * self.controller.check_horizon_s + self.planner.robot_radius_m + 0.5
+        if not self.safety_range_m >= reach:
+            raise ValueError(
+                f"safety_range_m ({self.safety_range_m}) must be at least the stop check's reach plus 0.5 m ({reach:.2f})"
+            )
         if self.arrive_release_m < self.arrive_radius_m:
             raise ValueError("arrive_release_m must be at least arrive_radius_m (hysteresis)")
 

@@ -539,8 +539,8 @@ class Attendant:
         return self._blocked_xy[np.asarray(idx, dtype=np.int64)] if idx else np.zeros((0, 2))
 
     def _points_in_map(self, pose: Pose2D, scans: Sequence[LaserScan]) -> FloatArray:
-        """This frame's scan end points ``(M, 2)`` in the map frame, ``safety_beams_per_scan`` per scan."""
-        return scan_points_map(scans, pose, self.config.safety_beams_per_scan)
+        """This frame's scan end points ``(M, 2)`` in the map frame: ``safety_beams_per_scan`` per scan, up to ``safety_range_m``."""
+        return scan_points_map(scans, pose, self.config.safety_beams_per_scan, self.config.safety_range_m)
 
     def _reachable_goal(self, goal: Pose2D, people: Sequence[PredictedPerson]) -> Pose2D:
         """``goal``, or the nearest point to it that the planner can stop at now.
