@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from attendant.navigation.localization import scan_endpoints_base
+from attendant.system.config import AttendantConfig
 from attendant.system.scan_points import scan_points_map
 from attendant.types import LaserScan, Pose2D
 
@@ -55,3 +57,19 @@ def test_a_scan_without_a_mount_is_skipped_and_the_others_count() -> None:
     pts = scan_points_map([_scan(np.full(1081, 3.0), None), good], Pose2D(0.0, 0.0, 0.0), 360)
     assert pts.shape == (360, 2)
     assert scan_points_map([], Pose2D(0.0, 0.0, 0.0), 360).shape == (0, 2)
+
+
+def test_beams_beyond_the_safety_range_are_left_out() -> None:
+    ranges = np.where(np.arange(1081) % 2 == 0, 1.5, 4.0)
+    scan = _scan(ranges, Pose2D(0.3, 0.0, 0.0))
+    pts = scan_points_map([scan], Pose2D(1.0, 2.0, 0.5), 1081, max_range_m=2.5)
+    sensor = Pose2D(1.0, 2.0, 0.5).compose(Pose2D(0.3, 0.0, 0.0))
+    np.testing.assert_allclose(np.hypot(pts[:, 0] - sensor.x_m, pts[:, 1] - sensor.y_m), 1.5)
+    assert pts.shape == (541, 2)
+    assert scan_points_map([scan], Pose2D(1.0, 2.0, 0.5), 1081).shape == (1081, 2)
+
+
+def test_a_safety_range_shorter_than_the_stop_checks_reach_is_refused() -> None:
+    with pytest.raises(ValueError, match="safety_range_m"):
+        AttendantConfig(safety_range_m=1.0)
+    AttendantConfig(safety_range_m=2.5)

@@ -62,7 +62,8 @@ def scan_points_map(
     if not used:
         return np.zeros((0, 2))
     geometry = tuple(
-        (s.num_beams, s.angle_min_rad, s.angle_increment_rad, s.range_min_m, s.range_max_m) for s, _ in used
+        (s.num_beams, s.angle_min_rad, s.angle_increment_rad, s.range_min_m, min(s.range_max_m, max_range_m))
+        for s, _ in used
     )
     idx, cos_a, sin_a, rmin, rmax, which = _rig(geometry, beams_per_scan)
     r = np.concatenate([s.ranges_m[i] for (s, _), i in zip(used, idx, strict=True)])
