@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from attendant.system.safety import SeatedTimer, SeparationConfig, limit_closing_speed
+from attendant.system.safety import SeatedTimer, SeparationConfig, limit_closing_speed, limit_speed_to_points
 from attendant.types import Pose2D, Track, Twist2D
 
 
@@ -94,3 +94,23 @@ def test_a_seated_target_stays_seated_through_a_speed_blip_but_not_when_leaving(
     assert timer.update(t + dt, 0.0, sitting=True)
     assert not timer.update(t + 2 * dt, 0.0, sitting=False)
     assert not timer.update(t + 3 * dt, float("nan"), sitting=True)
+
+
+def test_speed_towards_a_wall_point_allows_stopping_short_and_other_motion_is_untouched() -> None:
+    # a robot at (1, 2) facing +y; a wall point 0.5 m ahead of it (map +y), 0.15 m of room
+    pose = Pose2D(1.0, 2.0, math.pi / 2)
+    wall = np.array([[1.0, 2.5], [3.0, 2.0]])  # the second point is 2 m to the robot's right, out of reach
+    out, cut = limit_speed_to_points(Twist2D(1.0, 0.4, 0.2), pose, wall, 0.35, 1.6)
+    assert cut
+    assert out.vx_mps == pytest.approx(math.sqrt(2 * 1.6 * 0.15))  # forward (map +y), cut
+    assert out.vy_mps == pytest.approx(0.4)  # leftwards (map -x): away from the far point, untouched
+    assert out.wz_radps == 0.2
+    same, cut = limit_speed_to_points(Twist2D(-1.0, 0.0, 0.0), pose, wall, 0.35, 1.6)
+    assert not cut and same == Twist2D(-1.0, 0.0, 0.0)  # backing away
+    # inside the minimum distance nothing towards the point is allowed; no points, no change
+    stuck, cut = limit_speed_to_points(Twist2D(0.5, 0.0, 0.0), pose, np.array([[1.0, 2.3]]), 0.35, 1.6)
+    assert cut and stuck.vx_mps == pytest.approx(0.0, abs=1e-12)
+    assert limit_speed_to_points(Twist2D(0.5, 0.0, 0.0), pose, np.zeros((0, 2)), 0.35, 1.6) == (
+        Twist2D(0.5, 0.0, 0.0),
+        False,
+    )

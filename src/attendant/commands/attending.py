@@ -135,8 +135,9 @@ def _run_bench(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(_scenarios([args.scenario])[0])
     hcrf = load_default_model()
+    cold = run_trial(scenario, args.seed, True, hcrf)  # the process's first episode: one-off loading included
     result = run_trial(scenario, args.seed, True, hcrf)
-    print("timing each stage over a second episode ...", file=sys.stderr)
+    print("timing each stage over a third episode ...", file=sys.stderr)
     profile = profile_episode(scenario, args.seed, hcrf).as_dict()
     ms = result.cycle_ms
     out = {
@@ -146,6 +147,7 @@ def _run_bench(args: argparse.Namespace) -> int:
         "pipeline_ms_p95": float(np.percentile(ms, 95)),
         "pipeline_ms_max": float(ms.max()),
         "realtime_factor": result.sim_s / result.wall_s,
+        "cold_realtime_factor": cold.sim_s / cold.wall_s,
         "sim_s": result.sim_s,
         "wall_s": result.wall_s,
         "outcome": result.outcome,
@@ -153,8 +155,10 @@ def _run_bench(args: argparse.Namespace) -> int:
         "stages_ms_per_call": profile["ms_per_call"],
         "profiled_realtime_factor": profile["realtime_factor"],
         "note": "pipeline_ms: one attendant cycle (40 Hz frame: 4 scans + odometry), simulator excluded; "
-        "realtime_factor: simulated over wall time of the whole closed-loop episode, simulator included; "
-        "stages: wall ms per simulated second in each stage over a second, timed episode (the whole "
+        "realtime_factor: simulated over wall time of the whole closed-loop episode, simulator included, "
+        "run a second time in the process (cold_realtime_factor: the first run, with the one-off loading of "
+        "compiled kernels and caches); stages: wall ms per simulated second in each stage over a third, timed "
+        "episode (the whole "
         "scenario; a real-time factor of 10 is a budget of 100 ms per simulated second)",
     }
     print(json.dumps(out) if args.json else json.dumps(out, indent=2))

@@ -24,6 +24,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from attendant.navigation.collision import PredictedPerson, people_arrays
@@ -105,15 +106,9 @@ def path_blocked(
     px = np.interp(ts, trajectory.t_s, trajectory.x_m)
     py = np.interp(ts, trajectory.t_s, trajectory.y_m)
     radius = cfg.robot_radius_m + cfg.stop_margin_m
-    pts = np.asarray(obstacles_xy_m, dtype=np.float64).reshape(-1, 2)
-    if pts.shape[0]:
-        lo = np.array([px.min() - radius, py.min() - radius])
-        hi = np.array([px.max() + radius, py.max() + radius])
-        near = pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
-        if near.shape[0]:
-            d = np.hypot(near[None, :, 0] - px[:, None], near[None, :, 1] - py[:, None])
-            if bool((d < radius).any()):
-                return "blocked by obstacle"
+    pts = np.ascontiguousarray(obstacles_xy_m, dtype=np.float64).reshape(-1, 2)
+    if pts.shape[0] and _any_point_within(px, py, pts, radius):
+        return "blocked by obstacle"
     pos, vel, rad = people_arrays(people)
     if pos.shape[0]:
         dt = ts - t_now_s
@@ -123,6 +118,25 @@ def path_blocked(
         if bool((d < radius + rad[None, :]).any()):
             return "blocked by person"
     return None
+
+
+@numba.njit(cache=True)
+def _any_point_within(
+    px: FloatArray, py: FloatArray, pts: FloatArray, radius_m: float
+) -> bool:  # pragma: no cover - compiled; covered through path_blocked
+    """Whether any point ``(M, 2)`` lies closer than ``radius_m`` to any position ``(px[k], py[k])``."""
+    lo_x, hi_x = px.min() - radius_m, px.max() + radius_m
+    lo_y, hi_y = py.min() - radius_m, py.max() + radius_m
+    r2 = radius_m * radius_m
+    for i in range(pts.shape[0]):
+        x, y = pts[i, 0], pts[i, 1]
+        if x < lo_x or x > hi_x or y < lo_y or y > hi_y:  # outside the swept box: cannot be near
+            continue
+        for k in range(px.shape[0]):
+            dx, dy = x - px[k], y - py[k]
+            if dx * dx + dy * dy < r2:
+                return True
+    return False
 
 
 class TrajectoryController:

@@ -78,4 +78,7 @@ def segment_clear(grid: OccupancyGrid, a_xy_m: FloatArray, b_xy_m: FloatArray, c
     n = max(2, math.ceil(float(np.hypot(*(b - a))) / (0.5 * grid.resolution_m)) + 1)
     s = np.linspace(0.0, 1.0, n)[:, None]
     pts = a[None, :] + s * (b - a)[None, :]
-    return bool(np.all(grid.inside(pts)) and np.all(grid.clearance_m(pts) >= clearance_m))
+    if not np.all(grid.clearance_m(pts) >= clearance_m):
+        return False
+    # off the grid the clearance reads 0, which only a zero clearance would accept
+    return clearance_m > 0.0 or bool(np.all(grid.inside(pts)))

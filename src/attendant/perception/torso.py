@@ -22,6 +22,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from attendant.types import FloatArray
@@ -82,7 +83,7 @@ def _thinned(points_xy_m: FloatArray, max_points: int) -> FloatArray:
 
 
 def fit_torsos(contours: Sequence[FloatArray], config: TorsoModelConfig) -> list[TorsoFit | None]:
-    """:func:`fit_torso` for several contours ``(n_i, 2)`` at once (one batch of array operations).
+    """:func:`fit_torso` for several contours ``(n_i, 2)`` at once (one compiled pass over all of them).
 
     The contours are padded to a common length; padded points carry zero weight.
     """
@@ -100,31 +101,8 @@ def fit_torsos(contours: Sequence[FloatArray], config: TorsoModelConfig) -> list
         pts[row, n_i:] = thinned[i][-1]  # padding sits on a real point: finite residuals
         w[row, :n_i] = 1.0
     counts = w.sum(axis=1)  # (P,)
-    a, b = config.half_depth_m, config.half_width_m
-    k = config.yaw_steps
-    yaws, cy, sy = _yaw_grid(k)
-    centroid = (pts * w[:, :, None]).sum(axis=1) / counts[:, None]  # (P, 2)
-    view = centroid / np.maximum(np.hypot(centroid[:, 0], centroid[:, 1]), 1e-9)[:, None]
-    # Extent of the ellipse along the viewing direction, per yaw: start the centre that far behind.
-    vx = cy[None, :] * view[:, 0:1] + sy[None, :] * view[:, 1:2]  # (P, k)
-    vy = -sy[None, :] * view[:, 0:1] + cy[None, :] * view[:, 1:2]
-    depth = 1.0 / np.sqrt((vx / a) ** 2 + (vy / b) ** 2)
-    c = centroid[:, None, :] + 0.7 * depth[:, :, None] * view[:, None, :]  # (P, k, 2)
-    wk = w[:, None, :]  # (P, 1, n)
-    for _ in range(config.gauss_newton_steps):
-        res, gx, gy = _residuals(pts, c, cy, sy, a, b)
-        # the 2 x 2 normal equations of every contour and yaw (all their sums in one product)
-        g = np.stack((gx, gy, res * wk))
-        mm = np.einsum("ipkn,jpkn->pkij", g[:2] * wk, g)
-        sxx, sxy, syy = mm[..., 0, 0] + 1e-9, mm[..., 0, 1], mm[..., 1, 1] + 1e-9
-        rx, ry = mm[..., 0, 2], mm[..., 1, 2]
-        det = sxx * syy - sxy * sxy
-        c = c - np.stack([(syy * rx - sxy * ry) / det, (sxx * ry - sxy * rx) / det], axis=-1)
-    res, _, _ = _residuals(pts, c, cy, sy, a, b)
-    cost = np.sum(wk * res * res, axis=2) / counts[:, None]  # (P, k)
-    # The centre must lie behind the contour (farther from the sensor than the points).
-    behind = np.einsum("pki,pi->pk", c - centroid[:, None, :], view) > 0.0
-    cost = np.where(behind, cost, np.inf)
+    yaws, cy, sy = _yaw_grid(config.yaw_steps)
+    cost, c = _fit_all_yaws(pts, w, cy, sy, config.half_depth_m, config.half_width_m, config.gauss_newton_steps)
     for row, i in enumerate(use):
         out[i] = _best_yaw(cost[row], c[row], yaws, int(counts[row]))
     return out
@@ -161,22 +139,61 @@ def _best_yaw(cost: FloatArray, c: FloatArray, yaws: FloatArray, n: int) -> Tors
     return TorsoFit(float(c[j, 0]), float(c[j, 1]), yaw, yaw_std, rms)
 
 
-def _residuals(
-    p: FloatArray, c: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Radial residuals ``(P, k, n)`` of contours ``p`` ``(P, n, 2)`` to ellipses centred ``c`` ``(P, k, 2)``, and d/dc (x and y, ``(P, k, n)`` each).
+@numba.njit(cache=True, error_model="numpy")
+def _fit_all_yaws(
+    p: FloatArray, w: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float, steps: int
+) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled; covered through fit_torsos
+    """Mean squared radial residuals ``(P, k)`` and fitted centres ``(P, k, 2)`` of contours ``p`` ``(P, n, 2)``.
 
-    With ``q = R(-yaw) (p - c)`` the ellipse radius along ``q`` is ``|q| / e``, where
-    ``e = |(q_x / a, q_y / b)|``, so the residual is ``|q| (1 - 1 / e)``; ``|q| = |p - c|``.
-    The derivative of ``|q|`` by ``c`` is ``-(p - c) / |p - c|`` (rho's angular dependence
-    neglected: Gauss-Newton on a near-circle).
+    ``w`` ``(P, n)``: point weights (0 for padding); ``cy``, ``sy`` ``(k,)``: the yaws' cosines
+    and sines. Per contour and yaw: the centre starts behind the centroid as seen from the
+    sensor (0.7 times the ellipse's extent along the line of sight) and takes ``steps``
+    Gauss-Newton steps on the radial residuals. With ``q = R(-yaw) (p - c)`` the ellipse
+    radius along ``q`` is ``|q| / e``, ``e = |(q_x / a, q_y / b)|``, so the residual is
+    ``|q| (1 - 1 / e)``; its derivative by ``c`` is taken as that of ``|q|``,
+    ``-(p - c) / |p - c|`` (rho's angular dependence neglected: Gauss-Newton on a
+    near-circle). A centre that ends in front of the centroid costs ``inf``.
     """
-    dx = p[:, None, :, 0] - c[:, :, 0:1]
-    dy = p[:, None, :, 1] - c[:, :, 1:2]
-    d = np.sqrt(dx * dx + dy * dy) + 1e-12
-    cyc, syc = cy[None, :, None], sy[None, :, None]
-    qx = (cyc * dx + syc * dy) * (1.0 / a)
-    qy = (cyc * dy - syc * dx) * (1.0 / b)
-    res = d - d / np.sqrt(qx * qx + qy * qy)
-    inv = -1.0 / d
-    return res, dx * inv, dy * inv
+    n_p, n, k = p.shape[0], p.shape[1], cy.shape[0]
+    cost = np.full((n_p, k), np.inf)
+    centres = np.zeros((n_p, k, 2))
+    for i in range(n_p):
+        wsum = mx = my = 0.0
+        for j in range(n):
+            wsum += w[i, j]
+            mx += w[i, j] * p[i, j, 0]
+            my += w[i, j] * p[i, j, 1]
+        mx, my = mx / wsum, my / wsum
+        norm = max(math.hypot(mx, my), 1e-9)
+        vx0, vy0 = mx / norm, my / norm
+        for y in range(k):
+            c_, s_ = cy[y], sy[y]
+            lx, ly = c_ * vx0 + s_ * vy0, -s_ * vx0 + c_ * vy0
+            depth = 1.0 / math.sqrt((lx / a) ** 2 + (ly / b) ** 2)
+            cx, cyy = mx + 0.7 * depth * vx0, my + 0.7 * depth * vy0
+            for it in range(steps + 1):
+                sxx = syy = sxy = rx = ry = total = 0.0
+                for j in range(n):
+                    dx, dy = p[i, j, 0] - cx, p[i, j, 1] - cyy
+                    d = math.sqrt(dx * dx + dy * dy) + 1e-12
+                    qx = (c_ * dx + s_ * dy) * (1.0 / a)
+                    qy = (c_ * dy - s_ * dx) * (1.0 / b)
+                    res = d - d / math.sqrt(qx * qx + qy * qy)
+                    gx, gy, wj = -dx / d, -dy / d, w[i, j]
+                    sxx += wj * gx * gx
+                    sxy += wj * gx * gy
+                    syy += wj * gy * gy
+                    rx += wj * gx * res
+                    ry += wj * gy * res
+                    total += wj * res * res
+                if it == steps:  # the last pass only scores the fitted centre
+                    if (cx - mx) * vx0 + (cyy - my) * vy0 > 0.0:
+                        cost[i, y] = total / wsum
+                    break
+                sxx += 1e-9
+                syy += 1e-9
+                det = sxx * syy - sxy * sxy
+                cx -= (syy * rx - sxy * ry) / det
+                cyy -= (sxx * ry - sxy * rx) / det
+            centres[i, y, 0], centres[i, y, 1] = cx, cyy
+    return cost, centres

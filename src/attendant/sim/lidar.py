@@ -1,4 +1,4 @@
-"""Vectorised 2D ray casting for a rig of laser scanners.
+"""2D ray casting for a rig of laser scanners (a numba-compiled kernel).
 
 Obstacles are oriented line segments (the occupied-cell boundaries of the map, the
 edges of convex polygons such as torsos and seat boards) and circles (legs, chair
@@ -6,7 +6,10 @@ legs). Instead of testing every beam against every obstacle, each obstacle is
 projected to the interval of beam indices it subtends as seen from each scanner, and
 only those (beam, obstacle) pairs are intersected; a segment facing away from a
 scanner is culled. The work is thus about the number of beams times the depth
-complexity of the scene, not beams times obstacles.
+complexity of the scene, not beams times obstacles. The loop over obstacles and their
+beams is compiled by numba (cached on disk after the first run of a process): four
+1081-beam scanners take about 0.05 ms instead of 0.5 ms in vectorised numpy, whose
+small per-call cost dominated at this size.
 
 Conventions: a segment ``[x0, y0, x1, y1]`` is seen only from its left side (the side
 where ``cross(p1 - p0, o - p0) > 0``); for map boundaries the left side is free
@@ -17,14 +20,16 @@ space, for polygons the outside. A scanner ``m`` has its origin ``origins_xy[m]`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from attendant.types import FloatArray
 
-TWO_PI = 2.0 * np.pi
+TWO_PI = 2.0 * math.pi
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
@@ -77,35 +82,6 @@ def _runs(edge: BoolArray, res: float, x0: float, y0: float, sign: float, horizo
     return np.asarray(seg, dtype=np.float64)
 
 
-def _beam_pairs(
-    u_lo: FloatArray, u_hi: FloatArray, increments: FloatArray, num_beams: IntArray, offsets: IntArray
-) -> tuple[IntArray, IntArray]:
-    """Expand angular intervals into (item, beam) pairs.
-
-    ``u_lo``, ``u_hi``, ``increments``, ``num_beams``, ``offsets``: ``(K,)``; the angles are
-    measured from each item's scanner's first beam, in ``[0, 2 pi)``, counter-clockwise
-    from ``u_lo`` to ``u_hi`` (wrapping through ``2 pi`` when ``u_hi < u_lo``). Returns
-    ``item (P,)`` and the flat index ``beam (P,)`` (``offsets[item]`` + the scanner-local
-    beam index) of every beam inside its item's interval.
-    """
-    wraps = u_hi < u_lo
-    if wraps.any():
-        lo = np.concatenate([u_lo, np.zeros(int(wraps.sum()))])
-        hi = np.concatenate([np.where(wraps, TWO_PI, u_hi), u_hi[wraps]])
-        item = np.concatenate([np.arange(u_lo.shape[0]), np.nonzero(wraps)[0]])
-        increments, num_beams, offsets = increments[item], num_beams[item], offsets[item]
-    else:
-        lo, hi, item = u_lo, u_hi, np.arange(u_lo.shape[0])
-    i0 = np.ceil(lo / increments).astype(np.int64)
-    i1 = np.minimum(np.floor(hi / increments).astype(np.int64), num_beams - 1)
-    counts = np.maximum(i1 - i0 + 1, 0)
-    ends = np.cumsum(counts)
-    total = int(ends[-1]) if ends.shape[0] else 0
-    rep_item = np.repeat(item, counts)
-    beam = np.arange(total) + np.repeat(i0 + offsets - (ends - counts), counts)
-    return rep_item, beam
-
-
 @dataclass(frozen=True, eq=False)
 class BeamTable:
     """The beams of a rig of ``M`` scanners, flattened scanner after scanner (``B`` beams in all).
@@ -141,66 +117,65 @@ def make_beam_table(angle_min_rad: FloatArray, angle_increment_rad: FloatArray, 
     return BeamTable(amin, inc, n, offsets, np.cos(angles), np.sin(angles))
 
 
-@dataclass(frozen=True, eq=False)
-class _Items:
-    """Obstacles as seen by scanners: one row per visible (scanner, obstacle) pair, ``(K,)`` each.
-
-    A beam of direction ``(c, s)`` (scanner frame) inside ``[u0, u1]`` has
-    ``q = c * p1 + s * p2``; its range is ``p3 / q`` for a segment and
-    ``q - sqrt(max(p3 + q^2, 0))`` for a circle.
-    """
-
-    scanner: IntArray
-    u0: FloatArray
-    u1: FloatArray
-    p1: FloatArray
-    p2: FloatArray
-    p3: FloatArray
-
-
-def _segment_items(
-    segments_xy_m: FloatArray, visible: BoolArray, origins_xy_m: FloatArray, yaws_rad: FloatArray, beams: BeamTable
-) -> _Items:
-    ox, oy = origins_xy_m[:, 0:1], origins_xy_m[:, 1:2]
-    ax, ay = segments_xy_m[:, 0] - ox, segments_xy_m[:, 1] - oy  # (M, S), world axes
-    bx, by = segments_xy_m[:, 2] - ox, segments_xy_m[:, 3] - oy
-    cross = ax * by - ay * bx  # > 0: the scanner is on the segment's left (seen) side
-    ms, ss = np.nonzero((cross > 0.0) & visible)
-    ax, ay, bx, by = ax[ms, ss], ay[ms, ss], bx[ms, ss], by[ms, ss]
-    base = beams.angle_min_rad[ms] + yaws_rad[ms]
-    c, s = np.cos(yaws_rad[ms]), np.sin(yaws_rad[ms])
-    ex, ey = bx - ax, by - ay
-    # t = cross(a, e) / cross(d, e); cross(d, e) = c_beam * ey_local - s_beam * ex_local.
-    return _Items(
-        ms,
-        np.mod(np.arctan2(ay, ax) - base, TWO_PI),
-        np.mod(np.arctan2(by, bx) - base, TWO_PI),
-        c * ey - s * ex,
-        -(c * ex + s * ey),
-        cross[ms, ss],
-    )
-
-
-def _circle_items(
-    centres_xy_m: FloatArray,
-    radii_m: FloatArray,
-    visible: BoolArray,
-    origins_xy_m: FloatArray,
-    yaws_rad: FloatArray,
-    beams: BeamTable,
-) -> _Items:
-    cx = centres_xy_m[:, 0] - origins_xy_m[:, 0:1]  # (M, C), world axes
-    cy = centres_xy_m[:, 1] - origins_xy_m[:, 1:2]
-    d2 = cx * cx + cy * cy
-    r2 = radii_m * radii_m
-    ms, cs = np.nonzero(visible & (d2 > r2))
-    cx, cy, d2, r2 = cx[ms, cs], cy[ms, cs], d2[ms, cs], r2[cs]
-    half = np.arcsin(np.sqrt(r2 / d2))
-    yaw = yaws_rad[ms]
-    phi = np.arctan2(cy, cx) - beams.angle_min_rad[ms] - yaw
-    c, s = np.cos(yaw), np.sin(yaw)
-    # The centre in the scanner frame; b = d . centre, t = b - sqrt(r^2 - |centre|^2 + b^2).
-    return _Items(ms, np.mod(phi - half, TWO_PI), np.mod(phi + half, TWO_PI), c * cx + s * cy, c * cy - s * cx, r2 - d2)
+@numba.njit(cache=True, error_model="numpy")
+def _cast_kernel(
+    segments: FloatArray,
+    segment_visible: BoolArray,
+    centres: FloatArray,
+    radii: FloatArray,
+    circle_visible: BoolArray,
+    origins: FloatArray,
+    yaws: FloatArray,
+    angle_min: FloatArray,
+    increments: FloatArray,
+    num_beams: IntArray,
+    offsets: IntArray,
+    cos_local: FloatArray,
+    sin_local: FloatArray,
+    out: FloatArray,
+) -> None:  # pragma: no cover - compiled; covered through cast_rays
+    """The nearest hit of every beam, written into ``out`` ``(B,)`` (see :func:`cast_rays`)."""
+    for m in range(origins.shape[0]):
+        ox, oy, yaw = origins[m, 0], origins[m, 1], yaws[m]
+        base, inc, n, off = angle_min[m] + yaw, increments[m], num_beams[m], offsets[m]
+        c, s = math.cos(yaw), math.sin(yaw)
+        for k in range(segments.shape[0] + centres.shape[0]):
+            if k < segments.shape[0]:
+                if not segment_visible[m, k]:
+                    continue
+                ax, ay = segments[k, 0] - ox, segments[k, 1] - oy
+                bx, by = segments[k, 2] - ox, segments[k, 3] - oy
+                cross = ax * by - ay * bx
+                if cross <= 0.0:  # seen from behind: culled
+                    continue
+                u0 = (math.atan2(ay, ax) - base) % TWO_PI
+                u1 = (math.atan2(by, bx) - base) % TWO_PI
+                ex, ey = bx - ax, by - ay
+                p1, p2, p3 = c * ey - s * ex, -(c * ex + s * ey), cross
+                is_circle = False
+            else:
+                j = k - segments.shape[0]
+                if not circle_visible[m, j]:
+                    continue
+                cx, cy = centres[j, 0] - ox, centres[j, 1] - oy
+                d2, r2 = cx * cx + cy * cy, radii[j] * radii[j]
+                if d2 <= r2:  # the scanner inside the circle does not see it
+                    continue
+                half = math.asin(math.sqrt(r2 / d2))
+                phi = math.atan2(cy, cx) - base
+                u0, u1 = (phi - half) % TWO_PI, (phi + half) % TWO_PI
+                p1, p2, p3 = c * cx + s * cy, c * cy - s * cx, r2 - d2
+                is_circle = True
+            # the beams inside [u0, u1], counter-clockwise (through 2 pi when u1 < u0)
+            for part in range(2 if u1 < u0 else 1):
+                lo = u0 if part == 0 else 0.0
+                hi = (TWO_PI if u1 < u0 else u1) if part == 0 else u1
+                i1 = min(math.floor(hi / inc), n - 1)
+                for i in range(math.ceil(lo / inc), i1 + 1):
+                    q = cos_local[off + i] * p1 + sin_local[off + i] * p2
+                    t = q - math.sqrt(max(p3 + q * q, 0.0)) if is_circle else p3 / q
+                    if t < out[off + i]:
+                        out[off + i] = t
 
 
 def cast_rays(
@@ -229,29 +204,23 @@ def cast_rays(
         inside a circle does not see that circle.
     """
     out = np.full(beams.total, np.inf)
-    parts = []
-    if segments_xy_m.shape[0]:
-        parts.append(_segment_items(segments_xy_m, segment_visible, origins_xy_m, yaws_rad, beams))
-    n_seg = parts[0].scanner.shape[0] if parts else 0
-    if centres_xy_m.shape[0]:
-        parts.append(_circle_items(centres_xy_m, radii_m, circle_visible, origins_xy_m, yaws_rad, beams))
-    if not parts:
-        return out
-    ms, u0, u1, p1, p2, p3 = (
-        np.concatenate([getattr(p, f) for p in parts]) for f in ("scanner", "u0", "u1", "p1", "p2", "p3")
+    f64, b8 = np.float64, np.bool_
+    _cast_kernel(
+        np.ascontiguousarray(segments_xy_m, dtype=f64).reshape(-1, 4),
+        np.ascontiguousarray(segment_visible, dtype=b8),
+        np.ascontiguousarray(centres_xy_m, dtype=f64).reshape(-1, 2),
+        np.ascontiguousarray(radii_m, dtype=f64),
+        np.ascontiguousarray(circle_visible, dtype=b8),
+        np.ascontiguousarray(origins_xy_m, dtype=f64).reshape(-1, 2),
+        np.ascontiguousarray(yaws_rad, dtype=f64),
+        beams.angle_min_rad,
+        beams.angle_increment_rad,
+        beams.num_beams,
+        beams.offsets,
+        beams.cos_local,
+        beams.sin_local,
+        out,
     )
-    item, flat = _beam_pairs(u0, u1, beams.angle_increment_rad[ms], beams.num_beams[ms], beams.offsets[ms])
-    if item.shape[0] == 0:
-        return out
-    q = np.take(beams.cos_local, flat) * np.take(p1, item) + np.take(beams.sin_local, flat) * np.take(p2, item)
-    c3 = np.take(p3, item)
-    circle = item >= n_seg
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = c3 / q
-    if circle.any():
-        qc = q[circle]
-        t[circle] = qc - np.sqrt(np.maximum(c3[circle] + qc * qc, 0.0))
-    np.minimum.at(out, flat, t)
     return out
 
 

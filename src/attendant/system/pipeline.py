@@ -43,7 +43,7 @@ from attendant.perception.detector import PeopleDetector
 from attendant.recognition.state_machine import StateMachine
 from attendant.system.config import AttendantConfig
 from attendant.system.safety import SeatedTimer, limit_closing_speed, limit_speed_to_points, retreat_velocity
-from attendant.system.scan_points import scan_points_map
+from attendant.system.scan_points import far_from, scan_points_map
 from attendant.system.watchdog import check_inputs
 from attendant.tracking.lock import TargetLock
 from attendant.tracking.tracker import PeopleTracker
@@ -623,8 +623,7 @@ class Attendant:
         key = people_xy_m.tobytes()
         kept = self._away_memo.get(key)
         if kept is None:
-            d = np.hypot(pts[:, None, 0] - people_xy_m[None, :, 0], pts[:, None, 1] - people_xy_m[None, :, 1])
-            kept = pts[d.min(axis=1) > self.config.person_points_radius_m]
+            kept = pts[far_from(pts, np.ascontiguousarray(people_xy_m), self.config.person_points_radius_m)]
             self._away_memo[key] = kept
         return kept
 

@@ -21,6 +21,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from attendant.types import FloatArray, Pose2D, Track, Twist2D
@@ -187,25 +188,42 @@ def limit_speed_to_points(
     walls and furniture whatever the plan or the tracking error; the most violated point is
     cut first, ``rounds`` times.
     """
-    pts = np.asarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
+    pts = np.ascontiguousarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
     if pts.shape[0] == 0:
         return cmd, False
     c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-    v = np.array([c * cmd.vx_mps - s * cmd.vy_mps, s * cmd.vx_mps + c * cmd.vy_mps])
-    rel = pts - np.array([pose.x_m, pose.y_m])
-    d = np.hypot(rel[:, 0], rel[:, 1])
-    keep = d > 1e-6
-    rel, d = rel[keep], d[keep]
-    u = rel / d[:, None]
-    allowed = np.sqrt(2.0 * brake_mps2 * np.maximum(0.0, d - min_distance_m))
-    cut = False
-    for _ in range(rounds):
-        excess = u @ v - allowed
-        i = int(np.argmax(excess)) if excess.size else 0
-        if not excess.size or excess[i] <= 1e-9:
-            break
-        v = v - excess[i] * u[i]
-        cut = True
+    vx, vy = c * cmd.vx_mps - s * cmd.vy_mps, s * cmd.vx_mps + c * cmd.vy_mps
+    vx, vy, cut = _limit_to_points(vx, vy, pose.x_m, pose.y_m, pts, min_distance_m, brake_mps2, rounds)
     if not cut:
         return cmd, False
-    return Twist2D(c * v[0] + s * v[1], -s * v[0] + c * v[1], cmd.wz_radps), True
+    return Twist2D(c * vx + s * vy, -s * vx + c * vy, cmd.wz_radps), True
+
+
+@numba.njit(cache=True)
+def _limit_to_points(
+    vx: float, vy: float, x: float, y: float, pts: FloatArray, min_distance_m: float, brake_mps2: float, rounds: int
+) -> tuple[float, float, bool]:  # pragma: no cover - compiled; covered through limit_speed_to_points
+    """The map-frame velocity ``(vx, vy)`` of a robot at ``(x, y)`` after :func:`limit_speed_to_points`'s cuts."""
+    m = pts.shape[0]
+    ux, uy, allowed = np.empty(m), np.empty(m), np.empty(m)
+    k = 0
+    for i in range(m):
+        dx, dy = pts[i, 0] - x, pts[i, 1] - y
+        d = math.hypot(dx, dy)
+        if d > 1e-6:
+            ux[k], uy[k] = dx / d, dy / d
+            allowed[k] = math.sqrt(2.0 * brake_mps2 * max(0.0, d - min_distance_m))
+            k += 1
+    cut = False
+    for _ in range(rounds):
+        worst, at = -math.inf, -1
+        for i in range(k):
+            excess = ux[i] * vx + uy[i] * vy - allowed[i]
+            if excess > worst:
+                worst, at = excess, i
+        if at < 0 or worst <= 1e-9:
+            break
+        vx -= worst * ux[at]
+        vy -= worst * uy[at]
+        cut = True
+    return vx, vy, cut

@@ -12,6 +12,7 @@ import functools
 import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -79,3 +80,19 @@ def scan_points_map(
     out[:, 0] = sx + r * (c * cos_a - s * sin_a)
     out[:, 1] = sy + r * (s * cos_a + c * sin_a)
     return out[ok]
+
+
+@numba.njit(cache=True)
+def far_from(
+    points_xy_m: FloatArray, centres_xy_m: FloatArray, radius_m: float
+) -> NDArray[np.bool_]:  # pragma: no cover
+    """Whether each point ``(M, 2)`` is farther than ``radius_m`` from every centre ``(P, 2)``: ``(M,)``."""
+    r2 = radius_m * radius_m
+    out = np.ones(points_xy_m.shape[0], dtype=np.bool_)
+    for i in range(points_xy_m.shape[0]):
+        for j in range(centres_xy_m.shape[0]):
+            dx, dy = points_xy_m[i, 0] - centres_xy_m[j, 0], points_xy_m[i, 1] - centres_xy_m[j, 1]
+            if dx * dx + dy * dy <= r2:
+                out[i] = False
+                break
+    return out

@@ -13,6 +13,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 import yaml
 from numpy.typing import NDArray
@@ -121,17 +122,29 @@ class OccupancyGrid:
 
     def clearance_m(self, xy_m: FloatArray) -> FloatArray:
         """Distance (m) to the nearest blocked cell at each point ``(N, 2)``; 0 off the grid."""
-        c = self.world_to_cell(xy_m)
-        ok = self.inside(xy_m)
-        out = np.zeros(c.shape[0], dtype=np.float64)
-        out[ok] = self.distance_m[c[ok, 1], c[ok, 0]]
-        return out
+        pts = np.ascontiguousarray(xy_m, dtype=np.float64).reshape(-1, 2)
+        return _cell_values(self.distance_m, self.origin.x_m, self.origin.y_m, self.resolution_m, pts)
 
     def with_occupied(self, mask: NDArray[np.bool_]) -> OccupancyGrid:
         """A copy with the cells of ``mask`` ``(H, W)`` also marked occupied."""
         data = self.data.copy()
         data[mask] = OCCUPIED
         return OccupancyGrid(data, self.resolution_m, self.origin, self.frame_id)
+
+
+@numba.njit(cache=True)
+def _cell_values(
+    values: FloatArray, x0_m: float, y0_m: float, resolution_m: float, pts: FloatArray
+) -> FloatArray:  # pragma: no cover - compiled; covered through OccupancyGrid.clearance_m
+    """``values[iy, ix]`` ``(H, W)`` at the cell of each point ``(N, 2)``; 0 off the grid: ``(N,)``."""
+    h, w = values.shape
+    out = np.zeros(pts.shape[0])
+    for i in range(pts.shape[0]):
+        # floats until the test: a nan coordinate fails it (off the grid) before any cast to int
+        fx, fy = np.floor((pts[i, 0] - x0_m) / resolution_m), np.floor((pts[i, 1] - y0_m) / resolution_m)
+        if 0.0 <= fx < w and 0.0 <= fy < h:
+            out[i] = values[int(fy), int(fx)]
+    return out
 
 
 def _require(doc: dict[str, Any], key: str, path: Path) -> Any:
