@@ -27,6 +27,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
@@ -243,14 +244,50 @@ class LikelihoodField:
         self.origin_x_m = grid.origin.x_m
         self.origin_y_m = grid.origin.y_m
         self.inv_cell = 1.0 / sub
-        self.max_ix = self.table.shape[1] - 1
-        self.max_iy = self.table.shape[0] - 1
 
-    def indices(self, ex: FloatArray, ey: FloatArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """Table indices of map-frame end points (any equal shapes); off-map points hit the ring."""
-        ix = np.floor((ex - self.origin_x_m) * self.inv_cell).astype(np.int64) + 1
-        iy = np.floor((ey - self.origin_y_m) * self.inv_cell).astype(np.int64) + 1
-        return np.clip(iy, 0, self.max_iy), np.clip(ix, 0, self.max_ix)
+
+@numba.njit(cache=True)
+def _field_log_likelihoods(
+    particles: FloatArray,
+    points: FloatArray,
+    table: FloatArray,
+    inlier: NDArray[np.bool_],
+    x0_m: float,
+    y0_m: float,
+    inv_cell: float,
+) -> tuple[FloatArray, float]:  # pragma: no cover - compiled; covered through beam_log_likelihood
+    """Summed log-likelihood ``(N,)`` of end points ``(B, 2)`` (base frame) seen from each particle ``(N, 3)``.
+
+    ``table`` ``(H, W)`` is the padded field (see :class:`LikelihoodField`): an end point off
+    the map (or not a number) reads its ring. Also the inlier share of the best particle.
+    """
+    max_iy, max_ix = table.shape[0] - 1, table.shape[1] - 1
+    n, b = particles.shape[0], points.shape[0]
+    ll = np.zeros(n)
+    best, best_ll = 0, -math.inf
+    for k in range(n):
+        x, y, c, s = particles[k, 0], particles[k, 1], math.cos(particles[k, 2]), math.sin(particles[k, 2])
+        total = 0.0
+        for j in range(b):
+            fx = np.floor((x + c * points[j, 0] - s * points[j, 1] - x0_m) * inv_cell) + 1.0
+            fy = np.floor((y + s * points[j, 0] + c * points[j, 1] - y0_m) * inv_cell) + 1.0
+            ix = int(min(fx, max_ix)) if fx >= 0.0 else 0  # nan fails the test: the ring
+            iy = int(min(fy, max_iy)) if fy >= 0.0 else 0
+            total += table[iy, ix]
+        ll[k] = total
+        if total > best_ll:
+            best, best_ll = k, total
+    if b == 0:
+        return ll, 0.0
+    x, y, c, s = particles[best, 0], particles[best, 1], math.cos(particles[best, 2]), math.sin(particles[best, 2])
+    hits = 0
+    for j in range(b):
+        fx = np.floor((x + c * points[j, 0] - s * points[j, 1] - x0_m) * inv_cell) + 1.0
+        fy = np.floor((y + s * points[j, 0] + c * points[j, 1] - y0_m) * inv_cell) + 1.0
+        ix = int(min(fx, max_ix)) if fx >= 0.0 else 0
+        iy = int(min(fy, max_iy)) if fy >= 0.0 else 0
+        hits += inlier[iy, ix]
+    return ll, hits / b
 
 
 @functools.lru_cache(maxsize=32)
@@ -392,13 +429,16 @@ class MonteCarloLocalizer:
 
     def beam_log_likelihood(self, points_base: FloatArray) -> tuple[FloatArray, float]:
         """Per-particle summed log-likelihood ``(N,)`` of end points ``(B, 2)``, and the best particle's inlier share."""
-        x, y, yaw = self.particles[:, 0:1], self.particles[:, 1:2], self.particles[:, 2:3]
-        c, s = np.cos(yaw), np.sin(yaw)
-        bx, by = points_base[None, :, 0], points_base[None, :, 1]
-        iy, ix = self.field.indices(x + c * bx - s * by, y + s * bx + c * by)
-        ll = self.field.table[iy, ix].sum(axis=1)
-        best = int(np.argmax(ll))
-        inliers = float(self.field.inlier[iy[best], ix[best]].mean())
+        f = self.field
+        ll, inliers = _field_log_likelihoods(
+            np.ascontiguousarray(self.particles, dtype=np.float64),
+            np.ascontiguousarray(points_base, dtype=np.float64),
+            f.table,
+            f.inlier,
+            f.origin_x_m,
+            f.origin_y_m,
+            f.inv_cell,
+        )
         return ll, inliers
 
     def measurement_update(self, points_base: FloatArray) -> None:

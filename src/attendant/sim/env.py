@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from attendant.errors import InputFileError
-from attendant.sim.clearance import inside_as_zero, point_circles_distance, point_segments_distance
+from attendant.sim.clearance import point_circles_distance, point_polygons_distance, point_segments_distance
 from attendant.sim.config import SimConfig
 from attendant.sim.humans import (
     BodyState,
@@ -268,27 +268,21 @@ class SimEnv:
         """Clearance (m) of the footprint at ``pose`` to blocked map cells, seats and people (now)."""
         r = self.config.robot.footprint_radius_m
         x, y = pose.x_m, pose.y_m
-        n_walls, n_seats = self._blocked_segments.shape[0], self._seat_edges.shape[0]
         dyn = self._dynamic
-        edges = np.concatenate([self._blocked_segments, self._seat_edges.reshape(-1, 4), dyn.segment_xy_m])
-        d = point_segments_distance(x, y, edges)
-        map_c = math.inf
-        if n_walls:
+        map_c = seat_c = people_c = math.inf
+        if self._blocked_segments.shape[0]:
             grid = self.scenario.grid
             ix = math.floor((x - grid.origin.x_m) / grid.resolution_m)
             iy = math.floor((y - grid.origin.y_m) / grid.resolution_m)
             free = 0 <= ix < grid.width and 0 <= iy < grid.height and not grid.blocked[iy, ix]
-            wall = float(d[:n_walls].min())
+            wall = float(point_segments_distance(x, y, self._blocked_segments).min())
             map_c = (wall if free else -wall) - r
-        seat_c = people_c = math.inf
-        if n_seats:
-            seats = d[n_walls : n_walls + 4 * n_seats].reshape(n_seats, 4).min(axis=1)
-            seat_c = float(inside_as_zero(x, y, self._seat_edges, seats, self._seat_inner).min()) - r
+        if self._seat_edges.shape[0]:
+            seat_c = float(point_polygons_distance(x, y, self._seat_edges, self._seat_inner).min()) - r
         n_people = len(self._models)
         if n_people:
-            torsos = d[n_walls + 4 * n_seats :].reshape(n_people, -1).min(axis=1)
             torso_edges = dyn.segment_xy_m.reshape(n_people, -1, 4)
-            torso_d = float(inside_as_zero(x, y, torso_edges, torsos, self._geometry.torso_inner_m).min())
+            torso_d = float(point_polygons_distance(x, y, torso_edges, self._geometry.torso_inner_m).min())
             legs_d = float(point_circles_distance(x, y, dyn.circle_xy_m, dyn.circle_radius_m).min())
             people_c = min(torso_d, legs_d) - r
         return map_c, seat_c, people_c
