@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -181,43 +182,92 @@ def pair_legs(legs_xy_m: FloatArray, pair_distance_m: float) -> list[tuple[int, 
     Returns ``(i, j)`` for each pair and ``(i, None)`` for each unpaired leg, ordered by
     the first index.
     """
-    n = legs_xy_m.shape[0]
-    if n == 0:
-        return []
-    d = np.hypot(legs_xy_m[:, None, 0] - legs_xy_m[None, :, 0], legs_xy_m[:, None, 1] - legs_xy_m[None, :, 1])
-    iu, ju = np.triu_indices(n, k=1)
-    order = np.argsort(d[iu, ju], kind="stable")
-    used = np.zeros(n, dtype=bool)
-    out: list[tuple[int, int | None]] = []
-    for k in order:
-        i, j = int(iu[k]), int(ju[k])
-        if d[i, j] > pair_distance_m:
-            break
-        if not used[i] and not used[j]:
-            used[i] = used[j] = True
-            out.append((i, j))
-    out.extend((i, None) for i in np.flatnonzero(~used).tolist())
+    pairs = greedy_pairs(legs_xy_m, pair_distance_m)
+    out: list[tuple[int, int | None]] = [(int(i), int(j)) for i, j in pairs]
+    out.extend((i, None) for i in unpaired(legs_xy_m.shape[0], pairs))
     return sorted(out, key=lambda p: p[0])
 
 
+def greedy_pairs(xy_m: FloatArray, max_distance_m: float) -> NDArray[np.int64]:
+    """Pairs ``(K, 2)`` ``[i, j]`` (``i < j``) of points ``(N, 2)``, formed greedily by increasing distance.
+
+    Each point is in at most one pair; pairs farther apart than ``max_distance_m`` are not
+    formed; ties go to the pair first in ``(i, j)`` order. The pairs are in the order formed.
+    """
+    return _greedy_pairs(np.ascontiguousarray(xy_m, dtype=np.float64).reshape(-1, 2), float(max_distance_m))
+
+
+def unpaired(n: int, pairs: NDArray[np.int64]) -> list[int]:
+    """The indices ``0 .. n - 1`` in none of ``pairs`` ``(K, 2)``, in increasing order."""
+    used = np.zeros(n, dtype=bool)
+    used[pairs.ravel()] = True
+    return [int(i) for i in np.flatnonzero(~used)]
+
+
+@numba.njit(cache=True)
+def _greedy_pairs(xy: FloatArray, max_distance_m: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
+    n = xy.shape[0]
+    m = n * (n - 1) // 2
+    d = np.empty(m)
+    ii = np.empty(m, dtype=np.int64)
+    jj = np.empty(m, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            d[k] = math.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+            ii[k], jj[k] = i, j
+            k += 1
+    order = np.argsort(d, kind="mergesort")  # stable: ties keep (i, j) order
+    used = np.zeros(n, dtype=np.bool_)
+    out = np.empty((n // 2, 2), dtype=np.int64)
+    p = 0
+    for k in order:
+        if d[k] > max_distance_m:
+            break
+        i, j = ii[k], jj[k]
+        if not (used[i] or used[j]):
+            used[i] = used[j] = True
+            out[p, 0], out[p, 1] = i, j
+            p += 1
+    return out[:p]
+
+
 def merge_close(points_xy_m: FloatArray, scores: FloatArray, distance_m: float) -> tuple[FloatArray, FloatArray]:
-    """Merge points ``(L, 2)`` closer than ``distance_m`` (score-weighted mean, max score)."""
-    n = points_xy_m.shape[0]
-    if n < 2:
+    """Merge points ``(L, 2)`` closer than ``distance_m`` (score-weighted mean, max score).
+
+    The best-scored point not yet taken takes every untaken point within ``distance_m`` of it.
+    """
+    if points_xy_m.shape[0] < 2:
         return points_xy_m, scores
-    order = np.argsort(-scores, kind="stable")
-    taken = np.zeros(n, dtype=bool)
-    pts: list[FloatArray] = []
-    sc: list[float] = []
+    return _merge_close(
+        np.ascontiguousarray(points_xy_m, dtype=np.float64), np.ascontiguousarray(scores, dtype=np.float64), distance_m
+    )
+
+
+@numba.njit(cache=True)
+def _merge_close(
+    pts: FloatArray, scores: FloatArray, distance_m: float
+) -> tuple[FloatArray, FloatArray]:  # pragma: no cover
+    n = pts.shape[0]
+    order = np.argsort(-scores, kind="mergesort")  # stable: ties keep the input order
+    taken = np.zeros(n, dtype=np.bool_)
+    out_xy = np.empty((n, 2))
+    out_s = np.empty(n)
+    k = 0
     for i in order:
         if taken[i]:
             continue
-        near = ~taken & (np.hypot(*(points_xy_m - points_xy_m[i]).T) < distance_m)
-        taken |= near
-        w = scores[near]
-        pts.append((points_xy_m[near] * w[:, None]).sum(axis=0) / max(float(w.sum()), 1e-12))
-        sc.append(float(scores[i]))
-    return np.array(pts), np.array(sc)
+        wx = wy = ws = 0.0
+        for j in range(n):
+            if not taken[j] and math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]) < distance_m:
+                taken[j] = True
+                wx += scores[j] * pts[j, 0]
+                wy += scores[j] * pts[j, 1]
+                ws += scores[j]
+        ws = max(ws, 1e-12)
+        out_xy[k, 0], out_xy[k, 1], out_s[k] = wx / ws, wy / ws, scores[i]
+        k += 1
+    return out_xy[:k], out_s[:k]
 
 
 class PeopleDetector:
@@ -300,15 +350,10 @@ class PeopleDetector:
         for i, (x, y, _) in enumerate(people):
             best: tuple[int, Pose2D, FloatArray] | None = None
             for mount, pts, ids in waist:
-                px, py = mount.inverse().transform_points(np.array([[x, y]]))[0]
-                near = np.hypot(pts[:, 0] - px, pts[:, 1] - py) < r
-                if int(near.sum()) < self.config.torso.min_points:
-                    continue
-                # Keep the cluster holding most of the nearby points (the torso, not a wall behind it).
-                sel = near & (ids == int(np.bincount(ids[near]).argmax()))
-                count = int(sel.sum())
-                if best is None or count > best[0]:
-                    best = (count, mount, pts[sel])
+                local = mount.inverse().compose(Pose2D(x, y, 0.0))
+                sel = _torso_points(pts, ids, local.x_m, local.y_m, r, self.config.torso.min_points)
+                if sel.size and (best is None or sel.size > best[0]):
+                    best = (sel.size, mount, pts[sel])
             if best is not None:
                 views.append((i, best[1], best[2]))
         fits = fit_torsos([contour for _, _, contour in views], self.config.torso)
@@ -317,6 +362,42 @@ class PeopleDetector:
             if fit is not None:
                 out[i] = ((fit.yaw_rad + mount.yaw_rad + math.pi / 2) % math.pi - math.pi / 2, fit.yaw_std_rad)
         return out
+
+
+@numba.njit(cache=True)
+def _torso_points(
+    pts: FloatArray, ids: NDArray[np.int64], x: float, y: float, radius_m: float, min_points: int
+) -> NDArray[np.int64]:  # pragma: no cover - compiled; covered through PeopleDetector.detect
+    """Indices of the waist points ``(M, 2)`` that make the torso of a person at ``(x, y)``.
+
+    Of the points within ``radius_m``, those of the cluster (``ids`` ``(M,)``, non-decreasing)
+    that holds most of them: the torso, not a wall behind it (the first such cluster on a
+    tie). None when fewer than ``min_points`` points are near.
+    """
+    r2 = radius_m * radius_m
+    near = np.empty(pts.shape[0], dtype=np.int64)
+    n = 0
+    for i in range(pts.shape[0]):
+        dx, dy = pts[i, 0] - x, pts[i, 1] - y
+        if dx * dx + dy * dy < r2:
+            near[n] = i
+            n += 1
+    if n < min_points:
+        return near[:0]
+    best_id, best_count, run_id, run_count = -1, 0, -1, 0
+    for k in range(n):  # near points come in cluster order: count each cluster's run
+        cid = ids[near[k]]
+        run_count = run_count + 1 if cid == run_id else 1
+        run_id = cid
+        if run_count > best_count or (run_count == best_count and cid < best_id):
+            best_id, best_count = cid, run_count
+    out = np.empty(best_count, dtype=np.int64)
+    m = 0
+    for k in range(n):
+        if ids[near[k]] == best_id:
+            out[m] = near[k]
+            m += 1
+    return out
 
 
 def default_model_path() -> Path:

@@ -30,26 +30,6 @@ def _layout(
     return idx, cos_a[idx], sin_a[idx]
 
 
-_Rig = tuple[tuple[NDArray[np.int64], ...], FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.int64]]
-
-
-@functools.lru_cache(maxsize=32)
-def _rig(geometry: tuple[tuple[int, float, float, float, float], ...], keep: int) -> _Rig:
-    """The kept beams of several scanners end to end.
-
-    ``geometry``: per scanner ``(num_beams, angle_min_rad, angle_increment_rad, range_min_m,
-    range_max_m)``. Returns each scanner's kept beam indices, and over all kept beams ``(K,)``
-    their cosines, sines, range limits and scanner index.
-    """
-    layouts = [_layout(n, a0, inc, keep) for n, a0, inc, _, _ in geometry]
-    which = np.repeat(np.arange(len(layouts)), [lay[0].size for lay in layouts])
-    lo = np.array([g[3] for g in geometry])[which]
-    hi = np.array([g[4] for g in geometry])[which]
-    cos_a = np.concatenate([lay[1] for lay in layouts])
-    sin_a = np.concatenate([lay[2] for lay in layouts])
-    return tuple(lay[0] for lay in layouts), cos_a, sin_a, lo, hi, which
-
-
 def scan_points_map(
     scans: Sequence[LaserScan], pose: Pose2D, beams_per_scan: int, max_range_m: float = math.inf
 ) -> FloatArray:
@@ -57,29 +37,54 @@ def scan_points_map(
 
     ``pose`` is the robot's pose in the map; each scan's ``mount`` places it on the robot.
     Beams longer than ``max_range_m`` are left out with the invalid ones.
-    All scans are handled in one set of array operations (this runs every 40 Hz frame).
     """
     used = [(s, s.mount) for s in scans if s.mount is not None and s.num_beams > 0]
-    if not used:
-        return np.zeros((0, 2))
-    geometry = tuple(
-        (s.num_beams, s.angle_min_rad, s.angle_increment_rad, s.range_min_m, min(s.range_max_m, max_range_m))
-        for s, _ in used
-    )
-    idx, cos_a, sin_a, rmin, rmax, which = _rig(geometry, beams_per_scan)
-    r = np.concatenate([s.ranges_m[i] for (s, _), i in zip(used, idx, strict=True)])
-    # each scanner's pose in the map (the robot's pose composed with its mount), one row per beam
-    sensors = [pose.compose(mount) for _, mount in used]
-    sx = np.array([p.x_m for p in sensors])[which]
-    sy = np.array([p.y_m for p in sensors])[which]
-    c = np.array([math.cos(p.yaw_rad) for p in sensors])[which]
-    s = np.array([math.sin(p.yaw_rad) for p in sensors])[which]
-    ok = np.isfinite(r) & (r >= rmin) & (r <= rmax)
-    r = np.where(ok, r, 0.0)  # no inf or nan arithmetic on the beams that are dropped anyway
-    out = np.empty((r.size, 2))
-    out[:, 0] = sx + r * (c * cos_a - s * sin_a)
-    out[:, 1] = sy + r * (s * cos_a + c * sin_a)
-    return out[ok]
+    layouts = [_layout(s.num_beams, s.angle_min_rad, s.angle_increment_rad, beams_per_scan) for s, _ in used]
+    out = np.empty((sum(lay[0].size for lay in layouts), 2))
+    n = 0
+    for (scan, mount), (idx, cos_a, sin_a) in zip(used, layouts, strict=True):
+        # the scanner's pose in the map: the robot's pose composed with the mount
+        sensor = pose.compose(mount)
+        n = _end_points(
+            np.ascontiguousarray(scan.ranges_m, dtype=np.float64),
+            idx,
+            cos_a,
+            sin_a,
+            scan.range_min_m,
+            min(scan.range_max_m, max_range_m),
+            sensor.x_m,
+            sensor.y_m,
+            math.cos(sensor.yaw_rad),
+            math.sin(sensor.yaw_rad),
+            out,
+            n,
+        )
+    return out[:n]
+
+
+@numba.njit(cache=True)
+def _end_points(
+    ranges: FloatArray,
+    idx: NDArray[np.int64],
+    cos_a: FloatArray,
+    sin_a: FloatArray,
+    range_min: float,
+    range_max: float,
+    x: float,
+    y: float,
+    c: float,
+    s: float,
+    out: FloatArray,
+    n: int,
+) -> int:  # pragma: no cover - compiled; covered through scan_points_map
+    """Write the valid beams ``idx`` of one scan into ``out`` from row ``n`` on; return the next free row."""
+    for k in range(idx.shape[0]):
+        r = ranges[idx[k]]
+        if range_min <= r <= range_max and math.isfinite(r):  # false for nan, inf and -inf
+            out[n, 0] = x + r * (c * cos_a[k] - s * sin_a[k])
+            out[n, 1] = y + r * (s * cos_a[k] + c * sin_a[k])
+            n += 1
+    return n
 
 
 @numba.njit(cache=True)

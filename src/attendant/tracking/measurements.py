@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from attendant.perception.detector import greedy_pairs, unpaired
 from attendant.types import Detection, DetectionKind, FloatArray, Pose2D, wrap_angles
 
 
@@ -95,26 +96,13 @@ class MeasurementSet:
 def pair_legs(xy_m: FloatArray, max_distance_m: float) -> list[tuple[int, ...]]:
     """Group leg positions ``(N, 2)`` into persons: pairs of mutually nearest legs, then singles.
 
-    Pairs are formed greedily by increasing distance, each leg in at most one pair.
-    Returns index tuples (one or two indices each) covering every leg once.
+    Pairs are formed greedily by increasing distance, each leg in at most one pair
+    (:func:`~attendant.perception.detector.greedy_pairs`). Returns index tuples (one or two
+    indices each) covering every leg once: the pairs in the order formed, then the singles.
     """
-    n = xy_m.shape[0]
-    if n == 0:
-        return []
-    d = np.hypot(xy_m[:, None, 0] - xy_m[None, :, 0], xy_m[:, None, 1] - xy_m[None, :, 1])
-    iu, ju = np.triu_indices(n, k=1)
-    dist = d[iu, ju]
-    order = np.argsort(dist, kind="stable")
-    used = np.zeros(n, dtype=bool)
-    groups: list[tuple[int, ...]] = []
-    for k in order:
-        if dist[k] > max_distance_m:
-            break
-        i, j = int(iu[k]), int(ju[k])
-        if not (used[i] or used[j]):
-            used[i] = used[j] = True
-            groups.append((i, j))
-    groups.extend((int(i),) for i in np.flatnonzero(~used))
+    pairs = greedy_pairs(xy_m, max_distance_m)
+    groups: list[tuple[int, ...]] = [(int(i), int(j)) for i, j in pairs]
+    groups.extend((i,) for i in unpaired(xy_m.shape[0], pairs))
     return groups
 
 
