@@ -33,15 +33,15 @@ class TorsoModelConfig:
     """The torso ellipse (m), the yaw grid size, Gauss-Newton steps, the point floor and cap.
 
     A contour with more than ``max_points`` points is thinned evenly to that many (a torso
-    0.5 m from the scanner spans about 200 beams; 24 points fix a three-parameter fit as well).
+    0.5 m from the scanner spans about 200 beams; 32 points fix a three-parameter fit as well).
     """
 
     half_width_m: float = 0.225
     half_depth_m: float = 0.13
-    yaw_steps: int = 18
-    gauss_newton_steps: int = 2
+    yaw_steps: int = 36
+    gauss_newton_steps: int = 4
     min_points: int = 5
-    max_points: int = 24
+    max_points: int = 32
 
     def __post_init__(self) -> None:
         if not (self.half_width_m > 0.0 and self.half_depth_m > 0.0):
