@@ -7,9 +7,9 @@ projected to the interval of beam indices it subtends as seen from each scanner,
 only those (beam, obstacle) pairs are intersected; a segment facing away from a
 scanner is culled. The work is thus about the number of beams times the depth
 complexity of the scene, not beams times obstacles. The loop over obstacles and their
-beams is compiled by numba (cached on disk after the first run of a process): four
-1081-beam scanners take about 0.05 ms instead of 0.5 ms in vectorised numpy, whose
-small per-call cost dominated at this size.
+beams is compiled by numba (cached on disk after the first compilation): four 1081-beam
+scanners take about 0.07 ms with the obstacles assembled, against 0.5 ms in vectorised
+numpy, whose small per-call cost dominated at this size.
 
 Conventions: a segment ``[x0, y0, x1, y1]`` is seen only from its left side (the side
 where ``cross(p1 - p0, o - p0) > 0``); for map boundaries the left side is free
