@@ -247,6 +247,18 @@ class LikelihoodField:
 
 
 @numba.njit(cache=True)
+def _table_cell(
+    x: float, y: float, x0_m: float, y0_m: float, inv_cell: float, max_iy: int, max_ix: int
+) -> tuple[int, int]:  # pragma: no cover - compiled
+    """The padded table's cell ``(iy, ix)`` of the map point ``(x, y)``; off the map (or nan): the ring."""
+    fx = np.floor((x - x0_m) * inv_cell) + 1.0
+    fy = np.floor((y - y0_m) * inv_cell) + 1.0
+    ix = int(min(fx, max_ix)) if fx >= 0.0 else 0  # nan fails the test
+    iy = int(min(fy, max_iy)) if fy >= 0.0 else 0
+    return iy, ix
+
+
+@numba.njit(cache=True)
 def _field_log_likelihoods(
     particles: FloatArray,
     points: FloatArray,
@@ -269,10 +281,15 @@ def _field_log_likelihoods(
         x, y, c, s = particles[k, 0], particles[k, 1], math.cos(particles[k, 2]), math.sin(particles[k, 2])
         total = 0.0
         for j in range(b):
-            fx = np.floor((x + c * points[j, 0] - s * points[j, 1] - x0_m) * inv_cell) + 1.0
-            fy = np.floor((y + s * points[j, 0] + c * points[j, 1] - y0_m) * inv_cell) + 1.0
-            ix = int(min(fx, max_ix)) if fx >= 0.0 else 0  # nan fails the test: the ring
-            iy = int(min(fy, max_iy)) if fy >= 0.0 else 0
+            iy, ix = _table_cell(
+                x + c * points[j, 0] - s * points[j, 1],
+                y + s * points[j, 0] + c * points[j, 1],
+                x0_m,
+                y0_m,
+                inv_cell,
+                max_iy,
+                max_ix,
+            )
             total += table[iy, ix]
         ll[k] = total
         if total > best_ll:
@@ -282,10 +299,15 @@ def _field_log_likelihoods(
     x, y, c, s = particles[best, 0], particles[best, 1], math.cos(particles[best, 2]), math.sin(particles[best, 2])
     hits = 0
     for j in range(b):
-        fx = np.floor((x + c * points[j, 0] - s * points[j, 1] - x0_m) * inv_cell) + 1.0
-        fy = np.floor((y + s * points[j, 0] + c * points[j, 1] - y0_m) * inv_cell) + 1.0
-        ix = int(min(fx, max_ix)) if fx >= 0.0 else 0
-        iy = int(min(fy, max_iy)) if fy >= 0.0 else 0
+        iy, ix = _table_cell(
+            x + c * points[j, 0] - s * points[j, 1],
+            y + s * points[j, 0] + c * points[j, 1],
+            x0_m,
+            y0_m,
+            inv_cell,
+            max_iy,
+            max_ix,
+        )
         hits += inlier[iy, ix]
     return ll, hits / b
 
