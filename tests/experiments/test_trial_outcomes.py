@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from attendant.experiments.attending import summarise
 from attendant.experiments.trial import OUTCOMES, TrialConfig, run_trial
 from attendant.recognition import load_default_model
 from attendant.types import Pose2D
@@ -34,6 +35,13 @@ def test_a_target_who_never_sits_ends_as_such(tmp_path: Path) -> None:
     assert result.outcome == "target_never_sat"
     assert result.measures["collisions"] == 0
     assert result.recognised_at_s is None  # walking past the chair is not sitting on it
+    # the summary's real-time figures come from every cycle's wall time
+    summary = summarise([result], 1.0)
+    cycle = result.cycle_ms
+    assert summary["pipeline_cycle_ms_max"] == cycle.max() >= summary["pipeline_cycle_ms_p99"]
+    assert summary["pipeline_cycle_ms_p99"] >= summary["pipeline_cycle_ms_median"] > 0.0
+    assert summary["pipeline_cycles_over_25ms"] == np.mean(cycle > 25.0)
+    assert summary["outcomes"] == {"with": {"target_never_sat": 1}, "without": {}}
 
 
 def test_a_bystander_blocking_the_only_way_stops_the_robot_safely(tmp_path: Path) -> None:

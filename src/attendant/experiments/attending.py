@@ -157,6 +157,10 @@ def summarise(results: Sequence[TrialResult], wall_s: float) -> dict[str, Any]:
         "recognition_latency_from_seated_s_median": _median(from_seated),
         "settle_time_s_median_with": _median(settle),
         "pipeline_cycle_ms_median": float(np.median(cycle)) if cycle.size else None,
+        "pipeline_cycle_ms_p99": float(np.percentile(cycle, 99)) if cycle.size else None,
+        "pipeline_cycle_ms_max": float(cycle.max()) if cycle.size else None,
+        # cycles that overran one 40 Hz frame (25 ms): the command came a frame late
+        "pipeline_cycles_over_25ms": float(np.mean(cycle > 25.0)) if cycle.size else None,
         "realtime_factor": sim_s / max(sum(r.wall_s for r in results), 1e-9),
         "wall_s": wall_s,
     }

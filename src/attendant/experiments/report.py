@@ -94,8 +94,11 @@ def write_report(
         f"({_fmt(summary['follow_distance_steady_m_median'])} m from 3 s after they set off)",
         f"- median recognition latency: {_fmt(summary['recognition_latency_s_median'])} s after the target arrived at the "
         f"seat, {_fmt(summary['recognition_latency_from_seated_s_median'])} s relative to the hips reaching it",
-        f"- median settle time after the target sat (with adaptation): {_fmt(summary['settle_time_s_median_with'])} s",
-        f"- attendant cycle median: {_fmt(summary['pipeline_cycle_ms_median'])} ms; "
+        f"- median time to settle after the switch to Sitting (with adaptation): "
+        f"{_fmt(summary['settle_time_s_median_with'])} s",
+        f"- attendant cycle: median {_fmt(summary['pipeline_cycle_ms_median'])} ms, 99th percentile "
+        f"{_fmt(summary['pipeline_cycle_ms_p99'])} ms, longest {_fmt(summary['pipeline_cycle_ms_max'])} ms; "
+        f"share of cycles over one 40 Hz frame (25 ms): {_fmt(summary['pipeline_cycles_over_25ms'])}; "
         f"closed-loop real-time factor: {_fmt(summary['realtime_factor'])}",
         "",
         "Outcomes: " + "; ".join(f"`{k}`: {v}" for k, v in OUTCOMES.items()) + ".",
