@@ -1,4 +1,4 @@
-"""Kinodynamic motion primitives of the omnidirectional base (pure kernels).
+"""Kinodynamic motion primitives of the omnidirectional base (pure kernels; the stepwise ones compiled with numba).
 
 The base is a double integrator in the plane with bounded speed and acceleration.
 A control is a velocity target ``u`` with ``|u| <= v_max``; at each integration
@@ -17,12 +17,14 @@ import bisect
 import itertools
 import math
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from attendant.types import FloatArray
 
 
+@numba.njit(cache=True)
 def _toward_velocity(
     px: float, py: float, vx: float, vy: float, ux: float, uy: float, dv_max: float, dt_s: float
 ) -> tuple[float, float, float, float]:
@@ -80,6 +82,7 @@ def rollout(
     return pos, vel
 
 
+@numba.njit(cache=True)
 def arrive_rollout(
     p0: FloatArray,
     v0: FloatArray,
@@ -99,15 +102,16 @@ def arrive_rollout(
     vx, vy = float(v0[0]), float(v0[1])
     gx, gy = float(goal_xy[0]), float(goal_xy[1])
     dv_max = a_max * dt_s
-    out = np.empty((n_steps, 4))
+    pos = np.empty((n_steps, 2))
+    vel = np.empty((n_steps, 2))
     for i in range(n_steps):
         dx, dy = gx - px, gy - py
         dist = math.hypot(dx, dy)
         speed = min(v_max, math.sqrt(2.0 * brake_mps2 * dist))
         ux, uy = (dx * speed / dist, dy * speed / dist) if dist > 1e-9 else (0.0, 0.0)
         px, py, vx, vy = _toward_velocity(px, py, vx, vy, ux, uy, dv_max, dt_s)
-        out[i] = (px, py, vx, vy)
-    return out[:, :2].copy(), out[:, 2:].copy()
+        pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1] = px, py, vx, vy
+    return pos, vel
 
 
 def densify(polyline: FloatArray, spacing_m: float) -> FloatArray:
