@@ -121,9 +121,7 @@ def path_blocked(
 
 
 @numba.njit(cache=True)
-def _any_point_within(
-    px: FloatArray, py: FloatArray, pts: FloatArray, radius_m: float
-) -> bool:  # pragma: no cover - compiled; covered through path_blocked
+def _any_point_within(px: FloatArray, py: FloatArray, pts: FloatArray, radius_m: float) -> bool:
     """Whether any point ``(M, 2)`` lies closer than ``radius_m`` to any position ``(px[k], py[k])``."""
     lo_x, hi_x = px.min() - radius_m, px.max() + radius_m
     lo_y, hi_y = py.min() - radius_m, py.max() + radius_m

@@ -249,7 +249,7 @@ class LikelihoodField:
 @numba.njit(cache=True)
 def _table_cell(
     x: float, y: float, x0_m: float, y0_m: float, inv_cell: float, max_iy: int, max_ix: int
-) -> tuple[int, int]:  # pragma: no cover - compiled
+) -> tuple[int, int]:
     """The padded table's cell ``(iy, ix)`` of the map point ``(x, y)``; off the map (or nan): the ring."""
     fx = np.floor((x - x0_m) * inv_cell) + 1.0
     fy = np.floor((y - y0_m) * inv_cell) + 1.0
@@ -267,7 +267,7 @@ def _field_log_likelihoods(
     x0_m: float,
     y0_m: float,
     inv_cell: float,
-) -> tuple[FloatArray, float]:  # pragma: no cover - compiled; covered through beam_log_likelihood
+) -> tuple[FloatArray, float]:
     """Summed log-likelihood ``(N,)`` of end points ``(B, 2)`` (base frame) seen from each particle ``(N, 3)``.
 
     ``table`` ``(H, W)`` is the padded field (see :class:`LikelihoodField`): an end point off

@@ -205,7 +205,7 @@ def unpaired(n: int, pairs: NDArray[np.int64]) -> list[int]:
 
 
 @numba.njit(cache=True)
-def _greedy_pairs(xy: FloatArray, max_distance_m: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
+def _greedy_pairs(xy: FloatArray, max_distance_m: float) -> NDArray[np.int64]:
     n = xy.shape[0]
     m = n * (n - 1) // 2
     d = np.empty(m)
@@ -245,9 +245,7 @@ def merge_close(points_xy_m: FloatArray, scores: FloatArray, distance_m: float) 
 
 
 @numba.njit(cache=True)
-def _merge_close(
-    pts: FloatArray, scores: FloatArray, distance_m: float
-) -> tuple[FloatArray, FloatArray]:  # pragma: no cover
+def _merge_close(pts: FloatArray, scores: FloatArray, distance_m: float) -> tuple[FloatArray, FloatArray]:
     n = pts.shape[0]
     order = np.argsort(-scores, kind="mergesort")  # stable: ties keep the input order
     taken = np.zeros(n, dtype=np.bool_)
@@ -367,7 +365,7 @@ class PeopleDetector:
 @numba.njit(cache=True)
 def _torso_points(
     pts: FloatArray, ids: NDArray[np.int64], x: float, y: float, radius_m: float, min_points: int
-) -> NDArray[np.int64]:  # pragma: no cover - compiled; covered through PeopleDetector.detect
+) -> NDArray[np.int64]:
     """Indices of the waist points ``(M, 2)`` that make the torso of a person at ``(x, y)``.
 
     Of the points within ``radius_m``, those of the cluster (``ids`` ``(M,)``, non-decreasing)

@@ -142,7 +142,7 @@ def _best_yaw(cost: FloatArray, c: FloatArray, yaws: FloatArray, n: int) -> Tors
 @numba.njit(cache=True, error_model="numpy")
 def _fit_all_yaws(
     p: FloatArray, w: FloatArray, cy: FloatArray, sy: FloatArray, a: float, b: float, steps: int
-) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled; covered through fit_torsos
+) -> tuple[FloatArray, FloatArray]:
     """Mean squared radial residuals ``(P, k)`` and fitted centres ``(P, k, 2)`` of contours ``p`` ``(P, n, 2)``.
 
     ``w`` ``(P, n)``: point weights (0 for padding); ``cy``, ``sy`` ``(k,)``: the yaws' cosines

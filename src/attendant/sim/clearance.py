@@ -41,7 +41,7 @@ def point_circles_distance(x_m: float, y_m: float, centres_xy_m: FloatArray, rad
 
 
 @numba.njit(cache=True)
-def _segment_distance(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:  # pragma: no cover
+def _segment_distance(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
     ex, ey = bx - ax, by - ay
     px, py = x - ax, y - ay
     t = min(max((px * ex + py * ey) / max(ex * ex + ey * ey, 1e-18), 0.0), 1.0)
@@ -49,7 +49,7 @@ def _segment_distance(x: float, y: float, ax: float, ay: float, bx: float, by: f
 
 
 @numba.njit(cache=True)
-def _segments_distance(x: float, y: float, segs: FloatArray) -> FloatArray:  # pragma: no cover - compiled
+def _segments_distance(x: float, y: float, segs: FloatArray) -> FloatArray:
     out = np.empty(segs.shape[0])
     for i in range(segs.shape[0]):
         out[i] = _segment_distance(x, y, segs[i, 0], segs[i, 1], segs[i, 2], segs[i, 3])
@@ -57,7 +57,7 @@ def _segments_distance(x: float, y: float, segs: FloatArray) -> FloatArray:  # p
 
 
 @numba.njit(cache=True)
-def _polygons_distance(x: float, y: float, edges: FloatArray, inner: FloatArray) -> FloatArray:  # pragma: no cover
+def _polygons_distance(x: float, y: float, edges: FloatArray, inner: FloatArray) -> FloatArray:
     out = np.empty(edges.shape[0])
     for p in range(edges.shape[0]):
         d = math.inf

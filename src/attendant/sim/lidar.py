@@ -133,7 +133,7 @@ def _cast_kernel(
     cos_local: FloatArray,
     sin_local: FloatArray,
     out: FloatArray,
-) -> None:  # pragma: no cover - compiled; covered through cast_rays
+) -> None:
     """The nearest hit of every beam, written into ``out`` ``(B,)`` (see :func:`cast_rays`)."""
     for m in range(origins.shape[0]):
         ox, oy, yaw = origins[m, 0], origins[m, 1], yaws[m]

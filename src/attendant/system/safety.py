@@ -202,7 +202,7 @@ def limit_speed_to_points(
 @numba.njit(cache=True)
 def _limit_to_points(
     vx: float, vy: float, x: float, y: float, pts: FloatArray, min_distance_m: float, brake_mps2: float, rounds: int
-) -> tuple[float, float, bool]:  # pragma: no cover - compiled; covered through limit_speed_to_points
+) -> tuple[float, float, bool]:
     """The map-frame velocity ``(vx, vy)`` of a robot at ``(x, y)`` after :func:`limit_speed_to_points`'s cuts."""
     m = pts.shape[0]
     ux, uy, allowed = np.empty(m), np.empty(m), np.empty(m)

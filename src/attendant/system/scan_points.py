@@ -76,7 +76,7 @@ def _end_points(
     s: float,
     out: FloatArray,
     n: int,
-) -> int:  # pragma: no cover - compiled; covered through scan_points_map
+) -> int:
     """Write the valid beams ``idx`` of one scan into ``out`` from row ``n`` on; return the next free row."""
     for k in range(idx.shape[0]):
         r = ranges[idx[k]]
@@ -88,9 +88,7 @@ def _end_points(
 
 
 @numba.njit(cache=True)
-def far_from(
-    points_xy_m: FloatArray, centres_xy_m: FloatArray, radius_m: float
-) -> NDArray[np.bool_]:  # pragma: no cover
+def far_from(points_xy_m: FloatArray, centres_xy_m: FloatArray, radius_m: float) -> NDArray[np.bool_]:
     """Whether each point ``(M, 2)`` is farther than ``radius_m`` from every centre ``(P, 2)``: ``(M,)``."""
     r2 = radius_m * radius_m
     out = np.ones(points_xy_m.shape[0], dtype=np.bool_)

@@ -133,9 +133,7 @@ class OccupancyGrid:
 
 
 @numba.njit(cache=True)
-def _cell_values(
-    values: FloatArray, x0_m: float, y0_m: float, resolution_m: float, pts: FloatArray
-) -> FloatArray:  # pragma: no cover - compiled; covered through OccupancyGrid.clearance_m
+def _cell_values(values: FloatArray, x0_m: float, y0_m: float, resolution_m: float, pts: FloatArray) -> FloatArray:
     """``values[iy, ix]`` ``(H, W)`` at the cell of each point ``(N, 2)``; 0 off the grid: ``(N,)``."""
     h, w = values.shape
     out = np.zeros(pts.shape[0])
