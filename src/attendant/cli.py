@@ -34,6 +34,17 @@ class Command:
     run: Callable[[argparse.Namespace], int]
 
 
+def seed(text: str) -> int:
+    """An ``argparse`` type for seeds: a non-negative integer (numpy's generators take no other)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
 def emit(result: Mapping[str, Any], as_json: bool) -> None:
     """Print a command's result: one JSON object on stdout, or one ``key: value`` line per entry."""
     if as_json:

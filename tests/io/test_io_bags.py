@@ -130,6 +130,17 @@ def test_missing_topic_lists_the_topics_of_the_bag(tmp_path: Path) -> None:
         assert topic in message
 
 
+def test_a_topic_of_another_type_is_refused_with_both_types(tmp_path: Path) -> None:
+    bag = write_ros1_bag(tmp_path / "a.bag")
+    with pytest.raises(AttendantError) as err:
+        next(bags.read_scans(bag, "/labels"))
+    message = str(err.value)
+    assert "/labels carries geometry_msgs/msg/PoseArray, not sensor_msgs/msg/LaserScan" in message
+    assert "/scan (sensor_msgs/msg/LaserScan)" in message  # and what the bag has
+    with pytest.raises(AttendantError, match="not nav_msgs/msg/Odometry"):
+        next(bags.read_odometry(bag, "/scan"))
+
+
 def test_unreadable_and_missing_files_name_the_file(tmp_path: Path) -> None:
     junk = tmp_path / "junk.bag"
     junk.write_bytes(b"this is not a bag")

@@ -83,3 +83,14 @@ def test_bench_sim_json_without_irsim(monkeypatch, capsys):
     assert result["sim_step_ms_median"] > 0 and result["sim_step_ms_p95"] >= result["sim_step_ms_median"]
     assert result["irsim_step_ms_median"] is None and "not installed" in result["irsim_reason"]
     assert result["scene"]["people"] == 3 and result["scene"]["beams_per_step"] == 4 * 1081
+
+
+def test_a_negative_or_non_integer_seed_is_a_usage_error(capsys):
+    for bad in ("-1", "1.5"):
+        try:
+            main(["simulate", "scenario2", "--seed", bad])
+        except SystemExit as exc:
+            assert exc.code == 2
+        else:
+            raise AssertionError("a bad seed was accepted")
+        assert f"argument --seed: expected a non-negative integer, got {bad}" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
@@ -52,7 +52,7 @@ def _write(
 
 def _add_experiment(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--subjects", type=int, default=15, help="simulated subjects per scenario (default 15)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the subjects (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the subjects (default 0)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
     parser.add_argument(
         "--scenario", action="append", help="scenario name or file (repeatable; default: the four shipped)"
@@ -88,7 +88,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
 
 def _add_demo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("report/demo"), help="report folder (default report/demo)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the simulated people (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated people (default 0)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
     parser.add_argument(
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
@@ -121,7 +121,7 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default="scenario2", help="scenario (default scenario2)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
@@ -161,7 +161,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
         help="comma-separated feature names (default: the shipped model's, all but the range-dependent ones)",
     )
     parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -307,7 +307,7 @@ def _run_bench(args: argparse.Namespace) -> int:
 
 def _add_orientation(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frames", type=int, default=400, help="simulated rig frames (default 400)")
-    parser.add_argument("--seed", type=int, default=3, help="episode seed (default 3; training uses 0)")
+    parser.add_argument("--seed", type=seed, default=3, help="episode seed (default 3; training uses 0)")
     parser.add_argument("--model", type=Path, help="leg classifier .npz (default: the shipped one)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 

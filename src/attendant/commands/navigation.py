@@ -8,7 +8,7 @@ import math
 import sys
 from typing import Any
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 
@@ -39,7 +39,7 @@ def _print(result: dict[str, Any], as_json: bool) -> None:
 
 def _add_eval_localization(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML file or shipped scenario name")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument(
         "--duration", type=float, default=None, help="episode length in seconds (default: the scenario's)"
     )
@@ -62,7 +62,7 @@ def _run_eval_localization(args: argparse.Namespace) -> int:
 
 def _add_bench_planning(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--problems-per-map", type=int, default=20, help="seeded problems per map (default 20)")
-    parser.add_argument("--seed", type=int, default=0, help="problem seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="problem seed (default 0)")
     parser.add_argument("--replans", type=int, default=3, help="warm replans per problem (default 3)")
     parser.add_argument(
         "--budget-ms", type=float, default=50.0, help="RRT* CPU-time budget per plan in ms (default 50)"

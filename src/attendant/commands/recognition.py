@@ -7,12 +7,12 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 
 def _add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seed", type=int, default=0, help="seed of the episodes, windows and learners (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the episodes, windows and learners (default 0)")
     parser.add_argument(
         "--features",
         choices=("pipeline", "truth"),

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 TRIAL_LOCKSTEP_CMD_TIMEOUT_S = 2.0
@@ -128,7 +128,7 @@ def _emit(result: dict[str, Any], as_json: bool) -> None:
 
 def _add_sim(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML, or a shipped name such as scenario1")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     parser.add_argument("--rate-factor", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
     parser.add_argument(
@@ -445,7 +445,7 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stack", default=None, help=f"{_STACK_HELP}; falls back to the stop stack if absent")
     parser.add_argument("--config", type=Path, default=None, help="configuration file of the stack")
     parser.add_argument("--lockstep", action="store_true", help="lockstep instead of real time")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument(
         "--initial-pose",
         action="store_true",

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command
+from attendant.cli import Command, seed
 from attendant.errors import AttendantError
 
 GIF_FPS = 5.0
@@ -16,7 +16,7 @@ GIF_FPS = 5.0
 
 def _add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file, or a shipped name (scenario1..4)")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("sim_out"), help="output folder (default ./sim_out)")
     parser.add_argument("--gif", action="store_true", help="also write DIR/episode.gif, an animation")
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
@@ -64,7 +64,7 @@ def _add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument("--steps", type=int, default=800, help="simulator steps timed (default 800)")
     parser.add_argument("--irsim-steps", type=int, default=10, help="IR-SIM steps timed per variant (default 10)")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
 
 
 def _run_bench(args: argparse.Namespace) -> int:

@@ -29,7 +29,7 @@ import os
 import shutil
 import tempfile
 import zipfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -161,29 +161,35 @@ def bag_topics(path: str | os.PathLike[str]) -> dict[str, str]:
         return {c.topic: c.msgtype for c in reader.connections}
 
 
-def read_messages(path: str | os.PathLike[str], topics: Sequence[str]) -> Iterator[tuple[str, int, Any]]:
+def read_messages(
+    path: str | os.PathLike[str], topics: Sequence[str], types: Mapping[str, str] | None = None
+) -> Iterator[tuple[str, int, Any]]:
     """Yield ``(topic, bag_time_ns, deserialised message)`` for ``topics`` in bag-time order.
 
+    ``types`` maps a topic to the message type it must carry (``sensor_msgs/msg/LaserScan``).
     Raises :class:`~attendant.errors.AttendantError` listing the bag's topics when one
-    of ``topics`` is missing.
+    of ``topics`` is missing or carries another type.
     """
     from rosbags.highlevel import AnyReaderError
 
     with _open_reader(path) as reader:
         available = {c.topic for c in reader.connections}
         missing = [t for t in topics if t not in available]
+        listing = ", ".join(f"{c.topic} ({c.msgtype})" for c in sorted(reader.connections, key=lambda c: c.topic))
         if missing:
-            listing = ", ".join(f"{c.topic} ({c.msgtype})" for c in sorted(reader.connections, key=lambda c: c.topic))
             raise AttendantError(f"{path}: no topic {', '.join(missing)} in the bag; it has: {listing or 'no topics'}")
         connections = [c for c in reader.connections if c.topic in topics]
+        for c in connections:
+            wanted = (types or {}).get(c.topic)
+            if wanted is not None and c.msgtype != wanted:
+                raise AttendantError(
+                    f"{path}: topic {c.topic} carries {c.msgtype}, not {wanted}; the bag has: {listing}"
+                )
         try:
             for connection, bag_ns, raw in reader.messages(connections=connections):
                 yield connection.topic, int(bag_ns), reader.deserialize(raw, connection.msgtype)
         except (AnyReaderError, ValueError, KeyError, IndexError, EOFError, OSError) as exc:
             raise InputFileError(path, f"corrupt message data: {exc}", field=",".join(topics)) from None
-
-
-_messages = read_messages  # the earlier, private name of read_messages
 
 
 def _stamp_s(stamp: Any) -> float:
@@ -192,6 +198,9 @@ def _stamp_s(stamp: Any) -> float:
 
 def _stamp_ns(stamp: Any) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+LASER_SCAN = "sensor_msgs/msg/LaserScan"
 
 
 def scan_from_ros(msg: Any) -> LaserScan:
@@ -209,13 +218,13 @@ def scan_from_ros(msg: Any) -> LaserScan:
 
 def read_scans(path: str | os.PathLike[str], topic: str) -> Iterator[LaserScan]:
     """Every ``sensor_msgs/LaserScan`` on ``topic``, in bag order; ``stamp_s`` from the header."""
-    for _, _, msg in read_messages(path, [topic]):
+    for _, _, msg in read_messages(path, [topic], {topic: LASER_SCAN}):
         yield scan_from_ros(msg)
 
 
 def read_scan_stamps_ns(path: str | os.PathLike[str], topic: str) -> Iterator[tuple[int, LaserScan]]:
     """Like :func:`read_scans`, with each scan's exact header stamp in integer nanoseconds."""
-    for _, _, msg in read_messages(path, [topic]):
+    for _, _, msg in read_messages(path, [topic], {topic: LASER_SCAN}):
         yield _stamp_ns(msg.header.stamp), scan_from_ros(msg)
 
 
@@ -230,7 +239,7 @@ def _positions_xy(msg: Any) -> FloatArray:
 
 def read_pose_arrays(path: str | os.PathLike[str], topic: str) -> Iterator[PoseArrayMessage]:
     """Every ``geometry_msgs/PoseArray`` on ``topic`` with its bag time."""
-    for _, bag_ns, msg in read_messages(path, [topic]):
+    for _, bag_ns, msg in read_messages(path, [topic], {topic: "geometry_msgs/msg/PoseArray"}):
         yield PoseArrayMessage(
             bag_stamp_s=bag_ns * 1e-9,
             header_stamp_s=_stamp_s(msg.header.stamp),
@@ -248,7 +257,8 @@ def read_labelled_scans(
     previous scan is yielded with no labels (shape ``(0, 2)``).
     """
     pending: FloatArray | None = None
-    for topic, _, msg in read_messages(path, [scan_topic, label_topic]):
+    expect = {scan_topic: LASER_SCAN, label_topic: "geometry_msgs/msg/PoseArray"}
+    for topic, _, msg in read_messages(path, [scan_topic, label_topic], expect):
         if topic == label_topic:
             pending = _positions_xy(msg)
         else:
@@ -263,7 +273,7 @@ def _yaw_from_quaternion(q: Any) -> float:
 
 def read_odometry(path: str | os.PathLike[str], topic: str) -> Iterator[Odometry]:
     """Every ``nav_msgs/Odometry`` on ``topic``: planar pose (yaw from the quaternion) and body twist."""
-    for _, _, msg in read_messages(path, [topic]):
+    for _, _, msg in read_messages(path, [topic], {topic: "nav_msgs/msg/Odometry"}):
         p = msg.pose.pose
         t = msg.twist.twist
         yield Odometry(
@@ -275,7 +285,7 @@ def read_odometry(path: str | os.PathLike[str], topic: str) -> Iterator[Odometry
 
 def read_transforms(path: str | os.PathLike[str], topic: str = "/tf") -> Iterator[Transform2D]:
     """Every transform in the ``tf2_msgs/TFMessage`` messages on ``topic``, projected on the plane."""
-    for _, _, msg in read_messages(path, [topic]):
+    for _, _, msg in read_messages(path, [topic], {topic: "tf2_msgs/msg/TFMessage"}):
         for tf in msg.transforms:
             tr = tf.transform.translation
             yield Transform2D(
@@ -289,7 +299,7 @@ def read_transforms(path: str | os.PathLike[str], topic: str = "/tf") -> Iterato
 
 def read_people(path: str | os.PathLike[str], topic: str = "/ground_truth_people_tracks") -> Iterator[PersonPosition]:
     """Every ``leg_tracker/msg/Person`` on ``topic``; the bag time is the stamp (the message has no header)."""
-    for _, bag_ns, msg in read_messages(path, [topic]):
+    for _, bag_ns, msg in read_messages(path, [topic], {topic: "leg_tracker/msg/Person"}):
         yield PersonPosition(
             stamp_s=bag_ns * 1e-9,
             person_id=int(msg.id),

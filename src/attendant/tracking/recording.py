@@ -133,7 +133,7 @@ def _odometry(path: str, topic: str) -> OdometryTrack:
     stamps: list[float] = []
     poses: list[tuple[float, float, float]] = []
     frame = child = ""
-    for _, _, msg in bags._messages(path, [topic]):
+    for _, _, msg in bags.read_messages(path, [topic], {topic: "nav_msgs/msg/Odometry"}):
         p = msg.pose.pose
         stamps.append(float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec))
         poses.append((float(p.position.x), float(p.position.y), _yaw(p.orientation)))
@@ -171,7 +171,7 @@ def load_recording(
     scans: list[LaserScan] = []
     stamps_ns: list[int] = []
     bag_ns: list[int] = []
-    for _, t_ns, msg in bags._messages(p, [scan_topic]):
+    for _, t_ns, msg in bags.read_messages(p, [scan_topic], {scan_topic: bags.LASER_SCAN}):
         scans.append(bags.scan_from_ros(msg))
         stamps_ns.append(int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec))
         bag_ns.append(t_ns)
@@ -196,7 +196,7 @@ def load_recording(
     ground_truth: dict[int, dict[int, tuple[float, float]]] = {}
     if gt_topic:
         bag_arr = np.asarray(bag_ns, dtype=np.int64)
-        for _, t_ns, msg in bags._messages(p, [gt_topic]):
+        for _, t_ns, msg in bags.read_messages(p, [gt_topic], {gt_topic: "leg_tracker/msg/Person"}):
             index = int(np.searchsorted(bag_arr, t_ns, side="right")) - 1
             x, y = float(msg.pose.position.x), float(msg.pose.position.y)
             if index < 0 or not (math.isfinite(x) and math.isfinite(y)):
