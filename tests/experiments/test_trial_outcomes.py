@@ -37,7 +37,7 @@ def test_a_target_who_never_sits_ends_as_such(tmp_path: Path) -> None:
     assert result.recognised_at_s is None  # walking past the chair is not sitting on it
     # the summary's real-time figures come from every cycle's wall time
     summary = summarise([result], 1.0)
-    cycle = result.cycle_ms
+    cycle = result.cycle_ms[1:]  # the first cycle (loading the compiled kernels) is left out
     assert summary["pipeline_cycle_ms_max"] == cycle.max() >= summary["pipeline_cycle_ms_p99"]
     assert summary["pipeline_cycle_ms_p99"] >= summary["pipeline_cycle_ms_median"] > 0.0
     assert summary["pipeline_cycles_over_25ms"] == np.mean(cycle > 25.0)

@@ -61,6 +61,9 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
         "--out", type=Path, default=Path("report/attending"), help="report folder (default report/attending)"
     )
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
+    parser.add_argument(
+        "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
+    )
 
 
 def _run_experiment(args: argparse.Namespace) -> int:
@@ -70,7 +73,8 @@ def _run_experiment(args: argparse.Namespace) -> int:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
     paths = _scenarios(args.scenario)
-    summary, results = run_attending_experiment(cfg, max(1, args.jobs), paths, _progress)
+    record_dir = args.out / "recordings" if args.record else None
+    summary, results = run_attending_experiment(cfg, max(1, args.jobs), paths, _progress, record_dir)
     intro = (
         f"The paper's Sec. IV-C design over simulated subjects: {args.subjects} subjects x "
         f"{len({r.scenario for r in results})} scenarios x 2 conditions (with adaptive attendance / "
@@ -107,7 +111,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     paths = _scenarios(None)
     record_dir = args.out / "recordings" if args.record else None
     results = run_trials(paths, cfg, max(1, args.jobs), _progress, record_dir)
-    summary = summarise(results, time.perf_counter() - start)
+    summary = summarise(results, time.perf_counter() - start, max(1, args.jobs))
     summary.pop("scenarios")
     intro = (
         "One simulated subject per scenario, with adaptive attendance and without (follow only). "

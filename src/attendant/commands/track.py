@@ -113,19 +113,28 @@ def _report(args: argparse.Namespace) -> Any:
 
 
 def _tracked(args: argparse.Namespace, recording: Any) -> Any:
-    """The tracker's results over ``recording``, one per scan, with the command line's detector and options."""
+    """The tracker's results over ``recording``, one per scan, with the command line's detector and options.
+
+    A throwaway run over the first scans comes first, so that loading the compiled kernels
+    (a one-off of the process, up to 0.3 s) does not count as the time of one scan.
+    """
+    import dataclasses
     import time
 
     from attendant.tracking.pipeline import track_recording
 
-    return track_recording(
+    detect = _detector(args.model, args.leg_threshold)
+    n = min(len(recording.scans), 100)
+    head = dataclasses.replace(
         recording,
-        _detector(args.model, args.leg_threshold),
-        _tracker_config(args),
-        time.perf_counter,
-        _static(args),
-        _report(args),
+        scans=recording.scans[:n],
+        stamps_ns=recording.stamps_ns[:n],
+        sensor_poses=None if recording.sensor_poses is None else recording.sensor_poses[:n],
+        ground_truth={},
     )
+    for _ in track_recording(head, detect, _tracker_config(args), time.perf_counter, _static(args), _report(args)):
+        pass
+    return track_recording(recording, detect, _tracker_config(args), time.perf_counter, _static(args), _report(args))
 
 
 def _run_track(args: argparse.Namespace) -> int:

@@ -128,8 +128,13 @@ def _median(values: Sequence[float]) -> float | None:
     return float(np.median(finite)) if finite else None
 
 
-def summarise(results: Sequence[TrialResult], wall_s: float) -> dict[str, Any]:
-    """The experiment's JSON: Table II per scenario, collisions, outcomes, and timing."""
+def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> dict[str, Any]:
+    """The experiment's JSON: Table II per scenario, collisions, outcomes, and timing.
+
+    ``wall_s`` is the whole run's wall time (s) and ``jobs`` how many trials ran at a time;
+    ``realtime_factor`` is the simulated time over the trials' own wall time, so with
+    ``jobs`` above the number of free cores each trial's share of the machine lowers it.
+    """
     outcomes: dict[str, dict[str, int]] = {"with": {}, "without": {}}
     for r in results:
         cond = outcomes["with" if r.adaptive else "without"]
@@ -145,7 +150,8 @@ def summarise(results: Sequence[TrialResult], wall_s: float) -> dict[str, Any]:
     ]
     settle = [r.measures["settle_time_s"] for r in adaptive]
     sim_s = sum(r.sim_s for r in results)
-    cycle = np.concatenate([r.cycle_ms for r in results]) if results else np.zeros(0)
+    # each trial's first cycle is left out: in a fresh process it loads the compiled kernels (up to 0.2 s)
+    cycle = np.concatenate([r.cycle_ms[1:] for r in results]) if results else np.zeros(0)
     return {
         "scenarios": table_ii(results),
         "collisions": int(sum(r.measures["collisions"] for r in results)),
@@ -163,6 +169,7 @@ def summarise(results: Sequence[TrialResult], wall_s: float) -> dict[str, Any]:
         "pipeline_cycles_over_25ms": float(np.mean(cycle > 25.0)) if cycle.size else None,
         "realtime_factor": sim_s / max(sum(r.wall_s for r in results), 1e-9),
         "wall_s": wall_s,
+        "jobs": jobs,
     }
 
 
@@ -171,9 +178,10 @@ def run_attending_experiment(
     jobs: int = 1,
     scenario_paths: Sequence[Path] | None = None,
     progress: Callable[[int, int, TrialResult], None] | None = None,
+    record_dir: Path | None = None,
 ) -> tuple[dict[str, Any], list[TrialResult]]:
-    """Run the whole design; the summary JSON and every trial's result."""
+    """Run the whole design; the summary JSON and every trial's result (recorded as MCAP into ``record_dir``)."""
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
     start = time.perf_counter()
-    results = run_trials(paths, cfg, jobs, progress)
-    return summarise(results, time.perf_counter() - start), results
+    results = run_trials(paths, cfg, jobs, progress, record_dir)
+    return summarise(results, time.perf_counter() - start, jobs), results

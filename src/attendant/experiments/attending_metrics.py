@@ -91,6 +91,37 @@ MEASURES: dict[str, tuple[str, str]] = {
 """Every measure: the question it answers and which direction is better."""
 
 
+def measure_definitions(cfg: MetricsConfig | None = None) -> dict[str, str]:
+    """One line per measure of :data:`MEASURES`: what it counts, with ``cfg``'s thresholds."""
+    c = cfg or MetricsConfig()
+    return {
+        "intimate_time_s": f"time (s) the robot's centre is within {c.intimate_m:g} m of the target's",
+        "face_time_s": (
+            f"time (s) the robot stands within {c.face_half_angle_deg:g} deg of the seated target's facing "
+            f"and closer than {c.face_range_m:g} m"
+        ),
+        "final_distance_error_m": f"|final distance to the seated target - {c.reach_m:g} m| (m)",
+        "final_bearing_error_deg": (
+            f"|final bearing from the target's front - {c.approach_angle_deg:g} deg| (deg): front-left/right"
+        ),
+        "screen_in_reach": (
+            f"1 when the final distance is within {c.reach_tolerance_m:g} m of {c.reach_m:g} m and the bearing "
+            "is under 90 deg (in front), else 0"
+        ),
+        "min_distance_to_others_m": "the closest the robot's centre came to another person's (m)",
+        "social_time_s": f"time (s) within {c.social_m:g} m of another person",
+        "min_clearance_m": (
+            "the smallest gap (m) between the robot's footprint and the map or a seat over the whole trial, "
+            "its start pose included"
+        ),
+        "collisions": "contacts of the robot with a person or an obstacle",
+        "path_length_m": "the robot's path length (m)",
+        "settle_time_s": (
+            f"time (s) from the switch to Sitting until the robot stays within {c.settle_radius_m:g} m of where it ends"
+        ),
+    }
+
+
 def _dt(stamps: FloatArray) -> FloatArray:
     if stamps.shape[0] < 2:
         return np.zeros_like(stamps)

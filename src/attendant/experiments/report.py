@@ -8,11 +8,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from attendant.experiments.attending_metrics import MEASURES
+from attendant.experiments.attending_metrics import MEASURES, measure_definitions
 from attendant.experiments.trial import OUTCOMES, TrialResult
 from attendant.viz.score_maps import plot_score_maps
 from attendant.viz.trajectories import plot_trials
 from attendant.world.scenario import Scenario
+
+
+def _signed_s(value: Any) -> str:
+    """``"1.2 s after"`` / ``"0.3 s before"`` for a latency in s (``–`` when undefined)."""
+    if not isinstance(value, float) or not math.isfinite(value):
+        return "– s relative to when"
+    if value == 0.0:
+        return "0 s after"
+    return f"{_fmt(abs(value))} s {'after' if value > 0 else 'before'}"
 
 
 def _fmt(value: Any, digits: int = 3) -> str:
@@ -92,20 +101,29 @@ def write_report(
         f"- outcomes: {json.dumps(summary['outcomes'])}",
         f"- median follow distance while the target walked: {_fmt(summary['follow_distance_m_median'])} m "
         f"({_fmt(summary['follow_distance_steady_m_median'])} m from 3 s after they set off)",
-        f"- median recognition latency: {_fmt(summary['recognition_latency_s_median'])} s after the target arrived at the "
-        f"seat, {_fmt(summary['recognition_latency_from_seated_s_median'])} s relative to the hips reaching it",
+        f"- median recognition latency: {_signed_s(summary['recognition_latency_s_median'])} the target arrived at "
+        f"the seat, {_signed_s(summary['recognition_latency_from_seated_s_median'])} the hips reached it",
         f"- median time to settle after the switch to Sitting (with adaptation): "
         f"{_fmt(summary['settle_time_s_median_with'])} s",
         f"- attendant cycle: median {_fmt(summary['pipeline_cycle_ms_median'])} ms, 99th percentile "
         f"{_fmt(summary['pipeline_cycle_ms_p99'])} ms, longest {_fmt(summary['pipeline_cycle_ms_max'])} ms; "
-        f"share of cycles over one 40 Hz frame (25 ms): {_fmt(summary['pipeline_cycles_over_25ms'])}; "
-        f"closed-loop real-time factor: {_fmt(summary['realtime_factor'])}",
+        f"share of cycles over one 40 Hz frame (25 ms): {_fmt(summary['pipeline_cycles_over_25ms'])} (each "
+        "trial's first cycle left out: in a fresh process it loads the compiled kernels)",
+        f"- closed-loop real-time factor {_fmt(summary['realtime_factor'])}: simulated time over the trials' own wall "
+        f"time, with {summary.get('jobs', 1)} trial(s) running at a time (each shares the machine with the others); "
+        f"the whole run took {_fmt(summary['wall_s'])} s",
         "",
         "Outcomes: " + "; ".join(f"`{k}`: {v}" for k, v in OUTCOMES.items()) + ".",
         "",
-        "Measures: " + ", ".join(f"`{k}` ({q})" for k, (q, _) in MEASURES.items()) + ".",
+        "Measures, from the simulator's ground truth, centre to centre. The target's position is where the "
+        "scanners see them, between the legs, as the attendant tracks them: for a seated person about 0.45 m "
+        "in front of the hips (0.5 m from it at 45 deg is about 0.9 m from the hips), the reference the "
+        "paper's leg tracker gives too.",
         "",
     ]
+    definitions = measure_definitions()
+    lines += [f"- `{k}` ({q}, {better} is better): {definitions[k]}" for k, (q, better) in MEASURES.items()]
+    lines += [""]
     if summary.get("scenarios"):
         lines += [
             "## Table II analogue (paired t-tests, with vs without adaptation)",
