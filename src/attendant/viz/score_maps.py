@@ -117,7 +117,7 @@ def plot_score_maps(
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")
     ax.set_title("(a) scene")
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=7, ncols=4, frameon=False)
     if maps is not None:
         panels = [
             ("(b) f_ob: far from obstacles", maps.f_ob),
@@ -135,18 +135,20 @@ def plot_score_maps(
             for seat in seats:
                 ax.add_patch(Polygon(seat.corners_xy(), closed=True, fill=False, edgecolor="w", linewidth=1.0))
             _draw_people(ax, target, others, robot, result if name.startswith("(e)") else None)
-            ax.add_patch(Circle((target.x_m, target.y_m), 0.5, fill=False, edgecolor="w", linestyle=":"))
+            ax.add_patch(Circle((target.x_m, target.y_m), 0.5, fill=False, edgecolor="w", linestyle=":"))  # d_g
             _view(ax, target, view_half_m, maps.extent_m)
             ax.set_title(name)
     ax = flat[5]
     ax.axis("off")
-    lines = [f"found: {result.found}", f"score: {result.score:.3f}"]
+    lines = [f"found: {'yes' if result.found else 'no (hold)'}", f"score: {result.score:.3f}"]
     if result.found:
         d = result.pose.distance_to(target)
         lines.append(f"position: ({result.pose.x_m:.2f}, {result.pose.y_m:.2f}) m")
         lines.append(f"distance to target: {d:.2f} m")
     lines.append("")
     lines.extend(_wrap(result.reason, 48))
+    lines += ["", "dotted circle: 0.5 m (d_g) around the target", "(e): candidates are free, reachable cells"]
+    lines += ["that see the target; grey cells are not"]
     ax.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=10)
     fig.suptitle(title or "waiting position (Eq. 1-4)")
     fig.tight_layout()
@@ -218,7 +220,7 @@ def plot_waiting_overview(path: str | Path, scenes: Sequence[WaitingScene], view
         else:
             label = f"{scene.name}: none (hold)"
         ax.set_title(label)
-        ax.legend(loc="upper right", fontsize=7)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7, ncols=3, frameon=False)
     for ax in axes[n:]:
         ax.axis("off")
     fig.suptitle("waiting positions (red) in the scenarios (Fig. 9 style)")

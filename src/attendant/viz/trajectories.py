@@ -34,8 +34,8 @@ def plot_trials(path: str | Path, scenario: Scenario, trials: Sequence[TrialResu
         for k in range(log.others_xy_m.shape[1]):
             ax.plot(*log.others_xy_m[:, k].T, color=OTHER_COLOUR, lw=1.0)
             ax.plot(*log.others_xy_m[-1, k], "o", color=OTHER_COLOUR, ms=7, label="other person" if k == 0 else None)
-        ax.plot(*log.target_xy_m[-1], "o", color=TARGET_COLOUR, ms=8)
-        ax.plot(*log.robot_xy_m[-1], "o", color=ROBOT_COLOUR, ms=9)
+        ax.plot(*log.target_xy_m[-1], "o", color=TARGET_COLOUR, ms=8, label="target at the end (as tracked)")
+        ax.plot(*log.robot_xy_m[-1], "o", color=ROBOT_COLOUR, ms=9, label="robot at the end")
         seated = [i for i, s in enumerate(log.target_state) if s is HumanState.SITTING]
         if seated:
             i = seated[0]
@@ -48,7 +48,8 @@ def plot_trials(path: str | Path, scenario: Scenario, trials: Sequence[TrialResu
         ax.set_ylim(y0 + 0.3, y1 - 0.3)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.legend(fontsize=7, loc="lower left")
+        # below the map, not on it: the corridor fills the axes
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=3, frameon=False)
     if title:
         fig.suptitle(title)
     fig.savefig(out, dpi=110)
