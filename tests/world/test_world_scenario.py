@@ -79,6 +79,15 @@ def test_missing_map_and_file(tmp_path: Path) -> None:
     assert info.value.field == "map"
 
 
+def test_a_copied_shipped_scenario_finds_the_shipped_map(tmp_path: Path) -> None:
+    copy = tmp_path / "mine.yaml"
+    copy.write_text((SHIPPED_DIR / "scenario2.yaml").read_text())  # says map: corridor.yaml
+    assert load_scenario(copy).grid.data.shape == load_scenario(SHIPPED_DIR / "scenario2.yaml").grid.data.shape
+    (tmp_path / "corridor.yaml").write_text("image: none.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    with pytest.raises(InputFileError):  # a map of that name beside the file wins, even a broken one
+        load_scenario(copy)
+
+
 def test_pgm_that_does_not_match_yaml(tmp_path: Path) -> None:
     (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
     (tmp_path / "m.pgm").write_text("not an image")

@@ -292,11 +292,12 @@ def load_scenario(path: str | Path) -> Scenario:
         raise InputFileError(src, f"cannot read scenario YAML: {exc}") from None
     f = _Fields(src, doc, "")
     f.check_keys({"name", "description", "map", "seats", "robot", "target", "others", "duration_s"})
-    map_path = Path(f.text("map"))
-    if not map_path.is_absolute():
-        map_path = (src.parent / map_path).resolve()
+    given = Path(f.text("map"))
+    map_path = given if given.is_absolute() else (src.parent / given).resolve()
+    if not map_path.exists() and not given.is_absolute() and (SHIPPED_DIR / given).exists():
+        map_path = SHIPPED_DIR / given  # a shipped map by name, e.g. in a copy of a shipped scenario
     if not map_path.exists():
-        raise f.fail("map", f"map file {map_path} does not exist")
+        raise f.fail("map", f"map file {map_path} does not exist (nor is {given} a shipped map)")
     grid = load_map(map_path)
     seats: list[Seat] = []
     for i, s in enumerate(f.items("seats")):
