@@ -23,3 +23,14 @@ class InputFileError(AttendantError):
         self.field = field
         where = f"{self.path}: field '{field}'" if field else self.path
         super().__init__(f"{where}: {message}")
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message on one line; a YAML syntax error as ``line L, column C: problem``."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None)
+    if mark is not None and problem:
+        context = getattr(exc, "context", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}"
+        return f"{where}: {problem}" + (f" ({context})" if context else "")
+    return " ".join(str(exc).split())

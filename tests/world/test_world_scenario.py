@@ -79,6 +79,15 @@ def test_missing_map_and_file(tmp_path: Path) -> None:
     assert info.value.field == "map"
 
 
+def test_a_yaml_syntax_error_is_one_line_with_its_place(tmp_path: Path) -> None:
+    p = tmp_path / "s.yaml"
+    p.write_text("name: x\nseats: [\n  - {id: a\n")
+    with pytest.raises(InputFileError) as info:
+        load_scenario(p)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith(f"{p}: cannot read scenario YAML: line 3, column 3: ")
+
+
 def test_a_copied_shipped_scenario_finds_the_shipped_map(tmp_path: Path) -> None:
     copy = tmp_path / "mine.yaml"
     copy.write_text((SHIPPED_DIR / "scenario2.yaml").read_text())  # says map: corridor.yaml

@@ -16,7 +16,7 @@ import yaml
 
 from attendant.behaviour.follow import FollowConfig
 from attendant.behaviour.waiting_position import WaitingConfig
-from attendant.errors import InputFileError
+from attendant.errors import InputFileError, one_line
 from attendant.navigation.controller import ControllerConfig
 from attendant.navigation.localization import MclConfig
 from attendant.navigation.planner import PlannerConfig
@@ -207,6 +207,6 @@ def load_config(path: str | Path) -> AttendantConfig:
     except FileNotFoundError:
         raise InputFileError(p, "configuration file does not exist") from None
     except (OSError, yaml.YAMLError) as exc:
-        raise InputFileError(p, f"cannot read configuration YAML: {exc}") from None
+        raise InputFileError(p, f"cannot read configuration YAML: {one_line(exc)}") from None
     config: AttendantConfig = _build(AttendantConfig, doc if doc is not None else {}, p, "")
     return config

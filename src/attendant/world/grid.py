@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from PIL import Image, UnidentifiedImageError
 from scipy import ndimage
 
-from attendant.errors import InputFileError
+from attendant.errors import InputFileError, one_line
 from attendant.types import FloatArray, Pose2D
 
 UNKNOWN = -1
@@ -170,7 +170,7 @@ def load_map(yaml_path: str | Path) -> OccupancyGrid:
     except FileNotFoundError:
         raise InputFileError(path, "map file does not exist") from None
     except (OSError, yaml.YAMLError) as exc:
-        raise InputFileError(path, f"cannot read map YAML: {exc}") from None
+        raise InputFileError(path, f"cannot read map YAML: {one_line(exc)}") from None
     if not isinstance(doc, dict):
         raise InputFileError(path, "map YAML must be a mapping")
     image_name = _require(doc, "image", path)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from attendant.errors import InputFileError
+from attendant.errors import InputFileError, one_line
 from attendant.types import Pose2D
 from attendant.world.furniture import Seat, SeatKind
 from attendant.world.grid import OccupancyGrid, load_map
@@ -289,7 +289,7 @@ def load_scenario(path: str | Path) -> Scenario:
     except FileNotFoundError:
         raise InputFileError(src, "scenario file does not exist") from None
     except (OSError, yaml.YAMLError) as exc:
-        raise InputFileError(src, f"cannot read scenario YAML: {exc}") from None
+        raise InputFileError(src, f"cannot read scenario YAML: {one_line(exc)}") from None
     f = _Fields(src, doc, "")
     f.check_keys({"name", "description", "map", "seats", "robot", "target", "others", "duration_s"})
     given = Path(f.text("map"))
