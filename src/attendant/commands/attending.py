@@ -125,7 +125,7 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default="scenario2", help="scenario (default scenario2)")
-    parser.add_argument("--seed", type=seed, default=0)
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

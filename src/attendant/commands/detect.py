@@ -161,7 +161,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
         help="comma-separated feature names (default: the shipped model's, all but the range-dependent ones)",
     )
     parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
-    parser.add_argument("--seed", type=seed, default=0)
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated scans and the learner (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -445,7 +445,7 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stack", default=None, help=f"{_STACK_HELP}; falls back to the stop stack if absent")
     parser.add_argument("--config", type=Path, default=None, help="configuration file of the stack")
     parser.add_argument("--lockstep", action="store_true", help="lockstep instead of real time")
-    parser.add_argument("--seed", type=seed, default=0)
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument(
         "--initial-pose",
         action="store_true",
