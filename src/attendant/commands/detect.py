@@ -21,7 +21,7 @@ DEFAULT_SIM_SCANS = 1500
 """Simulated shin scans added to the real recordings by ``train detector`` and ``eval detection-lobo``
 (chosen by leave-one-bag-out and the simulated tracking: see ``docs/perception.md``)."""
 DEFAULT_TREES = 150
-DEFAULT_TREE_DEPTH: int | None = 3
+DEFAULT_TREE_DEPTH: int | None = 5
 DEFAULT_TREE_LEAVES: int | None = None
 """The boosted trees' size for ``train detector`` and ``eval detection-lobo`` (number, maximum depth,
 maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3."""

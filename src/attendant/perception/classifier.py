@@ -399,6 +399,9 @@ class TreeEnsembleLegClassifier:
         self._left = np.ascontiguousarray(self.tree_left_)
         self._right = np.ascontiguousarray(self.tree_right_)
         self._value = np.ascontiguousarray(self.learning_rate_ * self.tree_value_)
+        # The kernel's first call in a process costs about 0.3 s (numba loads its cache):
+        # paid here, when the model is built, rather than on the first scan.
+        self.decision_function(np.zeros((0, len(self.all_feature_names))))
 
     def decision_function(self, features: FloatArray) -> FloatArray:
         """Boosted log-odds ``(n,)`` for ``features`` ``(n, len(all_feature_names))``."""

@@ -254,10 +254,13 @@ def contiguous_folds(scan_index: NDArray[np.int64], n_folds: int) -> NDArray[np.
 
 @dataclass(frozen=True)
 class TreeShape:
-    """The boosted trees' size: ``trees``, maximum ``depth`` and ``leaves`` per tree (``None``: no limit)."""
+    """The boosted trees' size: ``trees``, maximum ``depth`` and ``leaves`` per tree (``None``: no limit).
+
+    The default (150 trees of depth <= 5) was chosen by leave-one-bag-out on positive_1-3
+    (see ``docs/perception.md``)."""
 
     trees: int = 150
-    depth: int | None = 3
+    depth: int | None = 5
     leaves: int | None = None
 
     def __post_init__(self) -> None:
