@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from attendant.experiments.attending_metrics import TrialLog, trial_measures
+from attendant.experiments.attending_metrics import TrialLog, time_to_rest_s, trial_measures
 from attendant.experiments.paired_stats import paired_table_row
 from attendant.types import HumanState
 
@@ -42,6 +42,19 @@ def test_robot_in_front_of_face_then_at_front_left() -> None:
     assert m["settle_time_s"] == pytest.approx(1.0)  # it arrived at its final place at t = 1.0 s
     assert m["path_length_m"] == pytest.approx(math.dist([1.0, 0.0], fl))
     assert math.isnan(m["min_distance_to_others_m"])
+
+
+def test_time_to_rest_counts_from_the_seating_or_any_moment() -> None:
+    # the robot moves 0.1 m per cycle for 10 cycles (0.1 s each), then stands still
+    robot = np.vstack([np.c_[np.arange(10) * 0.1, np.zeros(10)], np.tile([1.0, 0.0], (10, 1))])
+    seated_late = trial_measures(_log(robot, seated_from=15))
+    assert seated_late["settle_time_s"] == 0.0  # at rest before the target sat
+    seated_early = trial_measures(_log(robot, seated_from=3))
+    assert seated_early["settle_time_s"] == pytest.approx(0.6)  # last away at t = 0.8 s (0.2 m off); at rest 0.9
+    log = _log(robot, seated_from=15)
+    assert time_to_rest_s(log, 0.0, 0.1) == pytest.approx(0.9)
+    assert time_to_rest_s(log, 0.0, 0.35) == pytest.approx(0.7)  # 0.4 m off at t = 0.6 s
+    assert math.isnan(time_to_rest_s(log, 5.0, 0.1))  # after the log's end
 
 
 def test_behind_the_person_is_not_in_reach_and_others_are_measured() -> None:

@@ -128,6 +128,11 @@ def _median(values: Sequence[float]) -> float | None:
     return float(np.median(finite)) if finite else None
 
 
+def _max(values: Sequence[float]) -> float | None:
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return float(max(finite)) if finite else None
+
+
 def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> dict[str, Any]:
     """The experiment's JSON: Table II per scenario, collisions, outcomes, and timing.
 
@@ -149,6 +154,7 @@ def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> d
         r.recognised_at_s - r.sat_at_s for r in adaptive if r.sat_at_s is not None and r.recognised_at_s is not None
     ]
     settle = [r.measures["settle_time_s"] for r in adaptive]
+    settle_switch = [r.settle_after_switch_s for r in adaptive]
     sim_s = sum(r.sim_s for r in results)
     # each trial's first cycle is left out: in a fresh process it loads the compiled kernels (up to 0.2 s)
     cycle = np.concatenate([r.cycle_ms[1:] for r in results]) if results else np.zeros(0)
@@ -162,6 +168,9 @@ def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> d
         "recognition_latency_s_median": _median(latencies),
         "recognition_latency_from_seated_s_median": _median(from_seated),
         "settle_time_s_median_with": _median(settle),
+        "settle_time_s_max_with": _max(settle),
+        "settle_after_switch_s_median_with": _median(settle_switch),
+        "settle_after_switch_s_max_with": _max(settle_switch),
         "pipeline_cycle_ms_median": float(np.median(cycle)) if cycle.size else None,
         "pipeline_cycle_ms_p99": float(np.percentile(cycle, 99)) if cycle.size else None,
         "pipeline_cycle_ms_max": float(cycle.max()) if cycle.size else None,

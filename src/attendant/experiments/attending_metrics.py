@@ -12,9 +12,10 @@ the same three are measured from the simulator's ground truth, centre to centre:
 - awareness: minimum distance to other people, time within their 1.2 m social distance, and
   the minimum clearance between the robot's footprint and obstacles;
 
-plus collisions, path length and the time to settle: from the attendant's switch to Sitting
-(or, without one, from the moment the target is seated) until the robot stays within
-``settle_radius_m`` of where it ends.
+plus collisions, path length and the time to settle: from the moment the target is seated (the
+same moment in both conditions) until the robot stays within ``settle_radius_m`` of where it
+ends, zero when it is at rest by then. :func:`time_to_rest_s` measures the same from any other
+moment, such as the attendant's switch to Sitting.
 """
 
 from __future__ import annotations
@@ -60,8 +61,8 @@ class TrialLog:
         clearance_m: ``(T,)`` distance from the robot's footprint edge to the nearest obstacle
             (map and seats); negative when overlapping.
         collided: ``(T,)`` whether the robot touched an obstacle or a person.
-        settle_from_s: the moment the time to settle counts from (the attendant's switch to
-            Sitting); None: the first frame the target is truly seated.
+        settle_from_s: the attendant's switch to Sitting (s), None if it never switched; kept
+            for :func:`time_to_rest_s`, the measures count from the target's true seating.
     """
 
     stamps_s: FloatArray
@@ -117,7 +118,8 @@ def measure_definitions(cfg: MetricsConfig | None = None) -> dict[str, str]:
         "collisions": "contacts of the robot with a person or an obstacle",
         "path_length_m": "the robot's path length (m)",
         "settle_time_s": (
-            f"time (s) from the switch to Sitting until the robot stays within {c.settle_radius_m:g} m of where it ends"
+            f"time (s) from the moment the target is seated until the robot stays within {c.settle_radius_m:g} m "
+            "of where it ends (0 when it is at rest by then)"
         ),
     }
 
@@ -127,6 +129,22 @@ def _dt(stamps: FloatArray) -> FloatArray:
         return np.zeros_like(stamps)
     d = np.diff(stamps)
     return np.append(d, d[-1])
+
+
+def time_to_rest_s(log: TrialLog, from_s: float, radius_m: float) -> float:
+    """Time (s) from ``from_s`` until the robot stays within ``radius_m`` of where it ends.
+
+    Zero when the robot is within ``radius_m`` of its final place from ``from_s`` on; NaN for an
+    empty log or a ``from_s`` after its end.
+    """
+    if not log.stamps_s.size or from_s > log.stamps_s[-1]:
+        return math.nan
+    first = int(np.searchsorted(log.stamps_s, from_s))
+    away = np.hypot(*(log.robot_xy_m[first:] - log.robot_xy_m[-1]).T) > radius_m
+    if not away.any():
+        return 0.0
+    last_away = first + int(np.nonzero(away)[0][-1])
+    return max(0.0, float(log.stamps_s[min(last_away + 1, len(log.stamps_s) - 1)] - from_s))
 
 
 def trial_measures(log: TrialLog, cfg: MetricsConfig | None = None) -> dict[str, float]:
@@ -148,14 +166,8 @@ def trial_measures(log: TrialLog, cfg: MetricsConfig | None = None) -> dict[str,
         out["final_distance_error_m"] = abs(final_d - cfg.reach_m)
         out["final_bearing_error_deg"] = abs(final_b - cfg.approach_angle_deg)
         out["screen_in_reach"] = float(abs(final_d - cfg.reach_m) <= cfg.reach_tolerance_m and final_b < 90.0)
-        first = int(np.argmax(seated))
-        if log.settle_from_s is not None:
-            first = int(np.searchsorted(log.stamps_s, log.settle_from_s))
-            first = min(first, len(log.stamps_s) - 1)
-        final = log.robot_xy_m[-1]
-        away = np.hypot(*(log.robot_xy_m[first:] - final).T) > cfg.settle_radius_m
-        last_away = int(np.nonzero(away)[0][-1]) + first if away.any() else first
-        out["settle_time_s"] = float(log.stamps_s[min(last_away + 1, len(log.stamps_s) - 1)] - log.stamps_s[first])
+        seated_at = float(log.stamps_s[int(np.argmax(seated))])
+        out["settle_time_s"] = time_to_rest_s(log, seated_at, cfg.settle_radius_m)
     else:
         for key in ("final_distance_error_m", "final_bearing_error_deg", "screen_in_reach", "settle_time_s"):
             out[key] = math.nan

@@ -103,8 +103,11 @@ def write_report(
         f"({_fmt(summary['follow_distance_steady_m_median'])} m from 3 s after they set off)",
         f"- median recognition latency: {_signed_s(summary['recognition_latency_s_median'])} the target arrived at "
         f"the seat, {_signed_s(summary['recognition_latency_from_seated_s_median'])} the hips reached it",
-        f"- median time to settle after the switch to Sitting (with adaptation): "
-        f"{_fmt(summary['settle_time_s_median_with'])} s",
+        f"- time to settle with adaptation (the robot at rest at its waiting position): median "
+        f"{_fmt(summary['settle_time_s_median_with'])} s, longest {_fmt(summary['settle_time_s_max_with'])} s "
+        f"after the target was seated; median {_fmt(summary['settle_after_switch_s_median_with'])} s, longest "
+        f"{_fmt(summary['settle_after_switch_s_max_with'])} s after the attendant's switch to Sitting (which "
+        "comes before the seating: the approach to the seat is recognised)",
         f"- attendant cycle: median {_fmt(summary['pipeline_cycle_ms_median'])} ms, 99th percentile "
         f"{_fmt(summary['pipeline_cycle_ms_p99'])} ms, longest {_fmt(summary['pipeline_cycle_ms_max'])} ms; "
         f"share of cycles over one 40 Hz frame (25 ms): {_fmt(summary['pipeline_cycles_over_25ms'])} (each "

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from attendant.behaviour.actions import seated_pose
 from attendant.behaviour.waiting_position import WaitingPosition
-from attendant.experiments.attending_metrics import MetricsConfig, TrialLog, trial_measures
+from attendant.experiments.attending_metrics import MetricsConfig, TrialLog, time_to_rest_s, trial_measures
 from attendant.io.recording import McapRecorder, RunRecorder
 from attendant.recognition.hcrf import HCRF
 from attendant.sim.config import RobotConfig, SimConfig
@@ -82,6 +82,8 @@ class TrialResult:
         arrived_at_s: when the target ended their walk at the seat, before turning and
             lowering themselves (truth), None if they never sat.
         recognised_at_s: when the attendant entered Sitting, None if never.
+        settle_after_switch_s: time from that switch until the robot came to rest (s), as
+            ``settle_time_s`` counts it from the target's seating; NaN without a switch.
         follow_distance_m: median robot-target distance while the target walked.
         follow_distance_steady_m: the same once the target had walked for
             ``TrialConfig.steady_after_s`` (the robot set off and caught up).
@@ -103,6 +105,7 @@ class TrialResult:
     sat_at_s: float | None
     arrived_at_s: float | None
     recognised_at_s: float | None
+    settle_after_switch_s: float
     follow_distance_m: float
     follow_distance_steady_m: float
     cycle_ms: FloatArray
@@ -127,6 +130,9 @@ class TrialResult:
             ),
             "recognition_latency_from_seated_s": (
                 None if self.sat_at_s is None or self.recognised_at_s is None else self.recognised_at_s - self.sat_at_s
+            ),
+            "settle_after_switch_s": (
+                None if not math.isfinite(self.settle_after_switch_s) else self.settle_after_switch_s
             ),
             "follow_distance_m": None if not math.isfinite(self.follow_distance_m) else self.follow_distance_m,
             "follow_distance_steady_m": (
@@ -280,6 +286,9 @@ def run_trial(
         sat_at_s=sat_at,
         arrived_at_s=arrived_at if sat_at is not None else None,
         recognised_at_s=recognised_at,
+        settle_after_switch_s=(
+            math.nan if recognised_at is None else time_to_rest_s(log, recognised_at, cfg.metrics.settle_radius_m)
+        ),
         follow_distance_m=float(np.median(walking_d)) if walking_d.size else math.nan,
         follow_distance_steady_m=_steady_median(log.stamps_s[walking], walking_d, cfg.steady_after_s),
         cycle_ms=np.asarray(cycle_ms, dtype=np.float64),
