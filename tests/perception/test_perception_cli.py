@@ -111,3 +111,14 @@ def test_leave_one_bag_out_needs_two_bags(tmp_path: Path, capsys: pytest.Capture
     assert main(["eval", "detection-lobo", "--positive", str(bag), "--negative", str(bag), "--sim-scans", "0"]) == 2
     err = capsys.readouterr().err
     assert "two positive bags" in err and "Traceback" not in err
+
+
+def test_bad_tree_options_are_user_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = legs_scan_bag(tmp_path / "legs.bag", 1)
+    args = ["eval", "detection-lobo", "--positive", str(bag), str(bag), "--negative", str(bag), "--sim-scans", "0"]
+    assert main([*args, "--tree-depth", "none", "--tree-leaves", "none"]) == 2
+    err = capsys.readouterr().err
+    assert "limit the trees" in err and "Traceback" not in err
+    with pytest.raises(SystemExit):
+        main([*args, "--tree-depth", "deep"])
+    assert "integer or 'none'" in capsys.readouterr().err

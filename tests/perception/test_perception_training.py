@@ -5,14 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from attendant.perception.classifier import TreeEnsembleLegClassifier
 from attendant.perception.dataset import LEG, NOT_LEG, UNLABELLED, ClusterSet
 from attendant.perception.features import FEATURE_NAMES
 from attendant.perception.training import (
     DEFAULT_FEATURES,
     BagPart,
+    ClassifierChoice,
     TrainingConfig,
+    TreeShape,
     assemble_training_data,
     contiguous_folds,
+    fit_classifier,
     leave_one_bag_out,
 )
 
@@ -60,3 +64,19 @@ def test_leave_one_bag_out_needs_two_bags_and_a_fraction() -> None:
         leave_one_bag_out([BagPart("a.bag")], BagPart("n.bag"), 0.7, TrainingConfig())
     with pytest.raises(ValueError, match="train_fraction"):
         leave_one_bag_out([BagPart("a.bag"), BagPart("b.bag")], BagPart("n.bag"), 1.0, TrainingConfig())
+
+
+def test_tree_shape_reaches_the_classifier() -> None:
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(300, len(FEATURE_NAMES)))
+    y = (np.hypot(x[:, 0], x[:, 1]) < 1.0).astype(np.int64)
+    choice = ClassifierChoice(features=FEATURE_NAMES[:2], trees=TreeShape(trees=20, depth=None, leaves=10))
+    clf = fit_classifier(choice, x, y)
+    assert isinstance(clf, TreeEnsembleLegClassifier)
+    assert clf.tree_feature_.shape == (20, clf.tree_left_.shape[1])
+    assert clf.tree_left_.shape[1] <= 19  # at most 10 leaves: 19 nodes
+    assert clf.depth_ > 3
+    with pytest.raises(ValueError, match="limit the trees"):
+        TreeShape(depth=None, leaves=None)
+    with pytest.raises(ValueError, match="trees must be"):
+        TreeShape(trees=0)

@@ -20,6 +20,11 @@ _LEG_TRACKER = "leg_tracker"
 DEFAULT_SIM_SCANS = 1500
 """Simulated shin scans added to the real recordings by ``train detector`` and ``eval detection-lobo``
 (chosen by leave-one-bag-out and the simulated tracking: see ``docs/perception.md``)."""
+DEFAULT_TREES = 150
+DEFAULT_TREE_DEPTH: int | None = 5
+DEFAULT_TREE_LEAVES: int | None = None
+"""The boosted trees' size for ``train detector`` and ``eval detection-lobo`` (number, maximum depth,
+maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3."""
 
 
 def _detector(model: Path | None, threshold: float | None) -> Any:
@@ -161,18 +166,49 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
         help="comma-separated feature names (default: the shipped model's, all but the range-dependent ones)",
     )
     parser.add_argument("--negative-ratio", type=float, default=10.0, help="max non-legs per leg (default 10)")
+    parser.add_argument("--trees", type=int, default=DEFAULT_TREES, help=f"boosted trees (default {DEFAULT_TREES})")
+    parser.add_argument(
+        "--tree-depth",
+        type=_optional_int,
+        default=DEFAULT_TREE_DEPTH,
+        help=f"maximum depth of a tree, 'none' for no limit (default {_or_none(DEFAULT_TREE_DEPTH)})",
+    )
+    parser.add_argument(
+        "--tree-leaves",
+        type=_optional_int,
+        default=DEFAULT_TREE_LEAVES,
+        help=f"maximum leaves of a tree, grown best-first, 'none' for no limit (default {_or_none(DEFAULT_TREE_LEAVES)})",
+    )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated scans and the learner (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _optional_int(text: str) -> int | None:
+    """An integer option value, or ``none``."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer or 'none', got {text!r}") from None
+
+
+def _or_none(value: int | None) -> str:
+    return "none" if value is None else str(value)
+
+
 def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataConfig]:
     """The classifier choice and the simulated data of the model options (see :func:`_add_model_options`)."""
-    from attendant.perception.training import DEFAULT_FEATURES, ClassifierChoice, SimDataConfig
+    from attendant.perception.training import DEFAULT_FEATURES, ClassifierChoice, SimDataConfig, TreeShape
 
     if args.sim_scans < 0:
         raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
     features = tuple(args.features.split(",")) if args.features else DEFAULT_FEATURES
-    return ClassifierChoice(args.classifier, features), SimDataConfig(scans=args.sim_scans, seed=args.seed)
+    try:
+        shape = TreeShape(args.trees, args.tree_depth, args.tree_leaves)
+    except ValueError as exc:
+        raise AttendantError(f"tree options: {exc}") from None
+    return ClassifierChoice(args.classifier, features, shape), SimDataConfig(scans=args.sim_scans, seed=args.seed)
 
 
 def _run_train(args: argparse.Namespace) -> int:
@@ -213,6 +249,7 @@ def _run_train(args: argparse.Namespace) -> int:
         "positive": [Path(p).name for p in positive],
         "negative": [Path(p).name for p in negative],
         "sim_scans": args.sim_scans,
+        "trees": {"trees": args.trees, "depth": args.tree_depth, "leaves": args.tree_leaves},
         "unlabelled_as_negative": not args.ignore_unlabelled,
         "seed": args.seed,
     }

@@ -1,4 +1,4 @@
-"""Leg classifiers over cluster features, evaluated in plain numpy.
+"""Leg classifiers over cluster features, evaluated without scikit-learn.
 
 Two learners, both scikit-learn style (``fit`` sets attributes ending in ``_``;
 ``predict_proba`` returns ``(n, 2)`` class probabilities, column 1 = leg):
@@ -9,9 +9,10 @@ Two learners, both scikit-learn style (``fit`` sets attributes ending in ``_``;
   and mapped to a probability by a sigmoid ``1 / (1 + exp(A f + B))`` fitted (Platt) on
   cross-validated decision values.
 - :class:`TreeEnsembleLegClassifier`: gradient-boosted regression trees (scikit-learn
-  ``GradientBoostingClassifier``, depth <= 3), held as complete heap-order trees and
-  evaluated for all trees and samples at once through tables indexed by each tree's
-  split outcomes; its log-odds are likewise recalibrated by a sigmoid.
+  ``GradientBoostingClassifier``, any depth, optionally grown best-first to a number of
+  leaves), held as padded node arrays (feature, threshold, left and right child, value
+  per node of every tree) and walked by a numba-compiled kernel; its log-odds are
+  likewise recalibrated by a sigmoid.
 
 Models are saved as ``.npz`` archives of plain arrays plus a JSON header (format
 name and version, feature names, classifier kind); loading never unpickles.
@@ -26,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,8 +36,6 @@ from attendant.types import FloatArray
 
 MODEL_FORMAT = "attendant-leg-classifier"
 MODEL_VERSION = 1
-
-_MAX_TABLE_DEPTH = 3  # a tree's table has 2^(2^D - 1) entries: 128 at depth 3
 
 
 class LegClassifier(Protocol):
@@ -203,22 +203,72 @@ class RbfSvmLegClassifier:
         return np.stack([1.0 - p, p], axis=1)
 
 
+@numba.njit(cache=True)
+def _ensemble_sum(
+    x: FloatArray,
+    column: NDArray[np.int64],
+    threshold: FloatArray,
+    left: NDArray[np.int64],
+    right: NDArray[np.int64],
+    value: FloatArray,
+    init: float,
+) -> FloatArray:  # pragma: no cover - compiled
+    """``init`` plus the leaf values reached in every tree, per row of ``x`` ``(n, F)``.
+
+    Node arrays ``(T, N)``: ``column`` (a column of ``x``), ``threshold``, ``left`` /
+    ``right`` (child node ids; a leaf is its own left child), ``value`` (leaf value).
+    A row goes right when its value, rounded to float32 as scikit-learn's trees see it,
+    is above the threshold (a NaN goes left). A walk takes at most ``N`` steps, so that
+    malformed arrays cannot loop.
+    """
+    n = x.shape[0]
+    trees, nodes = column.shape
+    out = np.empty(n)
+    for i in range(n):
+        total = init
+        for t in range(trees):
+            node = 0
+            for _ in range(nodes):
+                child = left[t, node]
+                if child == node:
+                    break
+                if np.float32(x[i, column[t, node]]) > threshold[t, node]:
+                    child = right[t, node]
+                node = child
+            total += value[t, node]
+        out[i] = total
+    return out
+
+
 @dataclass
 class TreeEnsembleLegClassifier:
     """Gradient-boosted trees leg classifier (see the module docstring).
 
-    Hyperparameters: ``trees``, ``depth``, ``learning_rate``, ``subsample``, ``balanced``
-    (sample weights inverse to class frequency), ``calibration_folds``.
+    Hyperparameters: ``trees``, ``depth`` (maximum depth; ``None``: no limit),
+    ``leaves`` (maximum leaves per tree, grown best-first; ``None``: no limit),
+    ``learning_rate``, ``subsample``, ``balanced`` (sample weights inverse to class
+    frequency), ``calibration_folds``.
     """
 
     feature_names: tuple[str, ...]
     all_feature_names: tuple[str, ...]
     trees: int = 150
-    depth: int = 3
+    depth: int | None = 3
+    leaves: int | None = None
     learning_rate: float = 0.1
     subsample: float = 0.8
     balanced: bool = True
     calibration_folds: int = 3
+
+    def __post_init__(self) -> None:
+        if self.trees < 1:
+            raise ValueError("trees must be >= 1")
+        if self.depth is not None and self.depth < 1:
+            raise ValueError("depth must be >= 1 (or None: no limit)")
+        if self.leaves is not None and self.leaves < 2:
+            raise ValueError("leaves must be >= 2 (or None: no limit)")
+        if self.depth is None and self.leaves is None:
+            raise ValueError("limit the trees by depth, leaves or both")
 
     def _model(self, seed: int) -> object:
         from sklearn.ensemble import GradientBoostingClassifier
@@ -226,6 +276,7 @@ class TreeEnsembleLegClassifier:
         return GradientBoostingClassifier(
             n_estimators=self.trees,
             max_depth=self.depth,
+            max_leaf_nodes=self.leaves,
             learning_rate=self.learning_rate,
             subsample=self.subsample,
             random_state=seed,
@@ -244,10 +295,6 @@ class TreeEnsembleLegClassifier:
         ``folds`` ``(n,)``: the calibration fold of each row (see :func:`calibration_splitter`);
         ``negative_weight``: see :func:`fit_platt`.
         """
-        if not 1 <= self.depth <= _MAX_TABLE_DEPTH:
-            raise ValueError(
-                f"depth must be in 1..{_MAX_TABLE_DEPTH}: trees deeper than {_MAX_TABLE_DEPTH} are not supported"
-            )
         self.feature_names_ = tuple(self.feature_names)
         self.columns_ = _columns(self.all_feature_names, self.feature_names_)
         x = _select(features, self.columns_)
@@ -271,30 +318,31 @@ class TreeEnsembleLegClassifier:
         return self
 
     def _flatten(self, model: object) -> None:
+        """The node arrays ``(T, N)`` of a fitted ``GradientBoostingClassifier`` (``N``: its largest tree)."""
         estimators = model.estimators_[:, 0]  # type: ignore[attr-defined]
         nodes = max(e.tree_.node_count for e in estimators)
         t = len(estimators)
+        # Padding nodes (past a tree's own node count) are never reached; they are leaves.
+        own = np.broadcast_to(np.arange(nodes), (t, nodes))
         self.tree_feature_ = np.zeros((t, nodes), dtype=np.int64)
-        self.tree_threshold_ = np.zeros((t, nodes))
-        self.tree_left_ = np.zeros((t, nodes), dtype=np.int64)
-        self.tree_right_ = np.zeros((t, nodes), dtype=np.int64)
+        self.tree_threshold_ = np.full((t, nodes), np.inf)
+        self.tree_left_ = own.copy()
+        self.tree_right_ = own.copy()
         self.tree_value_ = np.zeros((t, nodes))
         for i, e in enumerate(estimators):
             tr = e.tree_
             k = tr.node_count
             leaf = tr.children_left[:k] < 0
-            own = np.arange(k)
             self.tree_feature_[i, :k] = np.where(leaf, 0, tr.feature[:k])
             self.tree_threshold_[i, :k] = np.where(leaf, np.inf, tr.threshold[:k])
-            # Leaves point to themselves so that a fixed number of steps is always safe.
-            self.tree_left_[i, :k] = np.where(leaf, own, tr.children_left[:k])
-            self.tree_right_[i, :k] = np.where(leaf, own, tr.children_right[:k])
+            self.tree_left_[i, :k] = np.where(leaf, own[i, :k], tr.children_left[:k])
+            self.tree_right_[i, :k] = np.where(leaf, own[i, :k], tr.children_right[:k])
             self.tree_value_[i, :k] = tr.value[:k, 0, 0]
         self.learning_rate_ = float(model.learning_rate)  # type: ignore[attr-defined]
         prior = model.init_.class_prior_  # type: ignore[attr-defined]
         self.init_ = float(np.log(prior[1] / prior[0]))
         self.depth_ = int(max(e.tree_.max_depth for e in estimators))
-        self._flatten_nodes()
+        self._prepare()
 
     @classmethod
     def from_arrays(
@@ -310,22 +358,28 @@ class TreeEnsembleLegClassifier:
         clf.tree_left_ = np.asarray(arrays["tree_left"], dtype=np.int64)
         clf.tree_right_ = np.asarray(arrays["tree_right"], dtype=np.int64)
         clf.tree_value_ = np.asarray(arrays["tree_value"], dtype=np.float64)
-        clf.learning_rate_, clf.init_, depth, a, b = (float(v) for v in np.asarray(arrays["scalars"], dtype=np.float64))
+        scalars = np.asarray(arrays["scalars"], dtype=np.float64)
+        if scalars.shape != (5,):
+            raise ValueError("scalars must hold 5 values")
+        clf.learning_rate_, clf.init_, depth, a, b = (float(v) for v in scalars)
         clf.depth_ = int(depth)
         clf.sigmoid_a_, clf.sigmoid_b_ = a, b
         shape = clf.tree_feature_.shape
+        if len(shape) != 2 or shape[0] < 1 or shape[1] < 1:
+            raise ValueError("tree arrays must be (trees, nodes) with at least one of each")
         for arr in (clf.tree_threshold_, clf.tree_left_, clf.tree_right_, clf.tree_value_):
             if arr.shape != shape:
                 raise ValueError("tree arrays differ in shape")
-        if shape[1] and (clf.tree_feature_.max() >= len(names) or clf.tree_left_.max() >= shape[1]):
-            raise ValueError("tree arrays index out of range")
-        if shape[1] and (clf.tree_right_.max() >= shape[1] or min(clf.tree_left_.min(), clf.tree_right_.min()) < 0):
-            raise ValueError("tree arrays index out of range")
-        clf._flatten_nodes()
+        if clf.tree_feature_.min() < 0 or clf.tree_feature_.max() >= len(names):
+            raise ValueError("tree_feature indexes a feature out of range")
+        for child in (clf.tree_left_, clf.tree_right_):
+            if child.min() < 0 or child.max() >= shape[1]:
+                raise ValueError("tree child ids out of range")
+        clf._prepare()
         return clf
 
     def to_arrays(self) -> dict[str, NDArray[np.generic]]:
-        """The fitted state as named arrays."""
+        """The fitted state as named arrays: the node arrays ``(T, N)`` and the scalars."""
         return {
             "feature_names": np.array(self.feature_names_, dtype=np.str_),
             "tree_feature": self.tree_feature_,
@@ -338,54 +392,23 @@ class TreeEnsembleLegClassifier:
             ),
         }
 
+    def _prepare(self) -> None:
+        """The kernel's arrays: node columns of the full feature matrix, leaf values times the learning rate."""
+        self._column = np.ascontiguousarray(self.columns_[self.tree_feature_])
+        self._threshold = np.ascontiguousarray(self.tree_threshold_)
+        self._left = np.ascontiguousarray(self.tree_left_)
+        self._right = np.ascontiguousarray(self.tree_right_)
+        self._value = np.ascontiguousarray(self.learning_rate_ * self.tree_value_)
+        # The kernel's first call in a process costs about 0.3 s (numba loads its cache):
+        # paid here, when the model is built, rather than on the first scan.
+        self.decision_function(np.zeros((0, len(self.all_feature_names))))
+
     def decision_function(self, features: FloatArray) -> FloatArray:
-        """Boosted log-odds ``(n,)`` for ``features`` ``(n, len(all_feature_names))``.
-
-        Every tree is held as a complete tree of depth ``D <= 3`` in heap order (a leaf
-        above depth ``D`` is an always-left split over copies of itself). All ``T I``
-        split tests (``I = 2^D - 1`` per tree) of all samples are evaluated at once; a
-        tree's ``I`` outcomes, read as the bits of a number, index a table of the value
-        of the leaf they lead to.
-        """
-        x = np.asarray(features, dtype=np.float64)
-        n = x.shape[0]
-        t, inner = self._heap_shape
-        right = x.take(self._heap_column, axis=1) > self._heap_threshold  # (n, T I)
-        pattern = right.reshape(n, t, inner) @ self._bit_weight  # (n, T)
-        return np.asarray(self.init_ + self._leaf_table.take(pattern + self._table_offset).sum(axis=1))
-
-    def _flatten_nodes(self) -> None:
-        """Complete heap-order trees and their outcome tables (see :meth:`decision_function`)."""
-        t = self.tree_feature_.shape[0]
-        depth = max(self.depth_, 1)
-        if depth > _MAX_TABLE_DEPTH:
-            raise ValueError(f"trees deeper than {_MAX_TABLE_DEPTH} are not supported")
-        inner = 2**depth - 1
-        rows = np.arange(t)[:, None]
-        feature = np.zeros((t, inner), dtype=np.int64)
-        threshold = np.full((t, inner), np.inf)
-        node = np.zeros((t, 1), dtype=np.int64)  # original node ids of one heap level
-        for d in range(depth):
-            heap = slice(2**d - 1, 2 ** (d + 1) - 1)
-            left = self.tree_left_[rows, node]
-            right = self.tree_right_[rows, node]
-            split = left != node
-            feature[:, heap] = np.where(split, self.tree_feature_[rows, node], 0)
-            threshold[:, heap] = np.where(split, self.tree_threshold_[rows, node], np.inf)
-            node = np.stack([left, right], axis=2).reshape(t, -1)
-        value = self.tree_value_[rows, node]  # (T, 2^D), leaves left to right
-        # Leaf reached by each outcome pattern: walk the heap reading bit i of the pattern.
-        patterns = np.arange(2**inner)
-        heap_node = np.zeros(patterns.shape[0], dtype=np.int64)
-        for _ in range(depth):
-            heap_node = 2 * heap_node + 1 + ((patterns >> heap_node) & 1)
-        leaf = heap_node - inner
-        self._heap_shape = (t, inner)
-        self._heap_column = self.columns_[feature].ravel()
-        self._heap_threshold = threshold.ravel()
-        self._bit_weight = (2 ** np.arange(inner)).astype(np.int64)
-        self._leaf_table = (self.learning_rate_ * value[:, leaf]).ravel()
-        self._table_offset = np.arange(t, dtype=np.int64) * 2**inner
+        """Boosted log-odds ``(n,)`` for ``features`` ``(n, len(all_feature_names))``."""
+        x = np.ascontiguousarray(features, dtype=np.float64)
+        if x.ndim != 2 or x.shape[1] != len(self.all_feature_names):
+            raise ValueError(f"features must be (n, {len(self.all_feature_names)}), got {x.shape}")
+        return _ensemble_sum(x, self._column, self._threshold, self._left, self._right, self._value, self.init_)
 
     def leg_probability(self, features: FloatArray) -> FloatArray:
         """Calibrated leg probability ``(n,)``."""

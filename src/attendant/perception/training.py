@@ -253,11 +253,34 @@ def contiguous_folds(scan_index: NDArray[np.int64], n_folds: int) -> NDArray[np.
 
 
 @dataclass(frozen=True)
+class TreeShape:
+    """The boosted trees' size: ``trees``, maximum ``depth`` and ``leaves`` per tree (``None``: no limit).
+
+    The default (150 trees of depth <= 5) was chosen by leave-one-bag-out on positive_1-3
+    (see ``docs/perception.md``)."""
+
+    trees: int = 150
+    depth: int | None = 5
+    leaves: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.trees < 1:
+            raise ValueError("trees must be >= 1")
+        if self.depth is not None and self.depth < 1:
+            raise ValueError("depth must be >= 1 (or None: no limit)")
+        if self.leaves is not None and self.leaves < 2:
+            raise ValueError("leaves must be >= 2 (or None: no limit)")
+        if self.depth is None and self.leaves is None:
+            raise ValueError("limit the trees by depth, leaves or both")
+
+
+@dataclass(frozen=True)
 class ClassifierChoice:
-    """Which learner and which feature columns."""
+    """Which learner, which feature columns and (boosted trees) the trees' size."""
 
     kind: str = "boosted_trees"
     features: tuple[str, ...] = DEFAULT_FEATURES
+    trees: TreeShape = field(default_factory=TreeShape)
 
     def __post_init__(self) -> None:
         if self.kind not in ("rbf_svm", "boosted_trees"):
@@ -282,7 +305,11 @@ def fit_classifier(
     """
     if choice.kind == "rbf_svm":
         return RbfSvmLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
-    return TreeEnsembleLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
+    shape = choice.trees
+    trees = TreeEnsembleLegClassifier(
+        choice.features, FEATURE_NAMES, trees=shape.trees, depth=shape.depth, leaves=shape.leaves
+    )
+    return trees.fit(features, labels, seed, folds, negative_weight)
 
 
 def subsample_negatives(labels: NDArray[np.int64], max_ratio: float, rng: np.random.Generator) -> NDArray[np.int64]:
