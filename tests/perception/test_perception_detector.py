@@ -17,7 +17,7 @@ from attendant.perception import (
     fit_torsos,
     load_default_detector,
 )
-from attendant.perception.detector import pair_legs
+from attendant.perception.detector import merge_close, pair_legs
 from attendant.types import DetectionKind, FloatArray, LaserScan, Pose2D
 
 
@@ -183,3 +183,17 @@ def test_two_legs_in_one_cluster_give_two_legs() -> None:
     # A single leg is never split.
     one = LaserScan(0.0, "s", a0, inc, 0.1, 30.0, ray_cast(angles, legs[:1]), Pose2D(0.0, 0.0, 0.0), 0.3)
     assert len(LegDetector(EveryCandidate()).detect(one)) == 1
+
+
+def test_legs_merge_across_scanners_only() -> None:
+    # one leg seen by two scanners (0.12 m apart: opposite sides) and two legs of one scan 0.12 m apart
+    pts = np.array([[1.0, 0.0], [1.12, 0.0], [3.0, 0.0], [3.12, 0.0]])
+    scores = np.array([0.9, 0.6, 0.8, 0.7])
+    xy, sc = merge_close(pts, scores, 0.15, np.array([0, 1, 0, 0]))
+    assert xy.shape == (3, 2)
+    np.testing.assert_allclose(xy[0], [(0.9 * 1.0 + 0.6 * 1.12) / 1.5, 0.0])  # score-weighted, best score kept
+    assert sc[0] == 0.9
+    np.testing.assert_allclose(xy[1:], pts[2:])  # the same scan's legs stay two
+    assert merge_close(pts, scores, 0.15)[0].shape == (2, 2)  # without groups every close pair merges
+    with pytest.raises(ValueError, match="groups"):
+        merge_close(pts, scores, 0.15, np.array([0, 1]))

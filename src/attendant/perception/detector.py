@@ -151,7 +151,9 @@ class PeopleDetectorConfig:
 
     ``leg_scan_max_height_m``: scans mounted at most this high look for legs (a scan of
     unknown height counts as a leg scan); higher ones are waist scans for the torso.
-    ``merge_distance_m``: legs from two scanners closer than this are one leg.
+    ``merge_distance_m``: legs from two scanners closer than this are one leg (a leg seen
+    from opposite sides has centroids up to about its diameter apart); legs of one scan are
+    never merged (segmentation already told them apart).
     ``pair_distance_m``: legs closer than this may belong to one person.
     ``single_leg_factor``: an unpaired leg's person score is its leg score times this.
     ``torso_search_radius_m``: waist points within this distance of a person are its torso.
@@ -161,7 +163,7 @@ class PeopleDetectorConfig:
     legs: LegDetectorConfig = field(default_factory=LegDetectorConfig)
     torso: TorsoModelConfig = field(default_factory=TorsoModelConfig)
     leg_scan_max_height_m: float = 0.6
-    merge_distance_m: float = 0.1
+    merge_distance_m: float = 0.15
     pair_distance_m: float = 0.8
     single_leg_factor: float = 0.6
     torso_search_radius_m: float = 0.45
@@ -232,20 +234,32 @@ def _greedy_pairs(xy: FloatArray, max_distance_m: float) -> NDArray[np.int64]:
     return out[:p]
 
 
-def merge_close(points_xy_m: FloatArray, scores: FloatArray, distance_m: float) -> tuple[FloatArray, FloatArray]:
+def merge_close(
+    points_xy_m: FloatArray, scores: FloatArray, distance_m: float, groups: NDArray[np.int64] | None = None
+) -> tuple[FloatArray, FloatArray]:
     """Merge points ``(L, 2)`` closer than ``distance_m`` (score-weighted mean, max score).
 
-    The best-scored point not yet taken takes every untaken point within ``distance_m`` of it.
+    The best-scored point not yet taken takes every untaken point within ``distance_m`` of it
+    that is of another group (``groups``: ``(L,)`` labels, such as the scan each point came
+    from; ``None``: every point its own group). Points of one group are never merged.
     """
     if points_xy_m.shape[0] < 2:
         return points_xy_m, scores
+    labels = np.arange(points_xy_m.shape[0]) if groups is None else np.asarray(groups, dtype=np.int64)
+    if labels.shape != (points_xy_m.shape[0],):
+        raise ValueError(f"groups must have shape ({points_xy_m.shape[0]},), got {labels.shape}")
     return _merge_close(
-        np.ascontiguousarray(points_xy_m, dtype=np.float64), np.ascontiguousarray(scores, dtype=np.float64), distance_m
+        np.ascontiguousarray(points_xy_m, dtype=np.float64),
+        np.ascontiguousarray(scores, dtype=np.float64),
+        distance_m,
+        np.ascontiguousarray(labels),
     )
 
 
 @numba.njit(cache=True)
-def _merge_close(pts: FloatArray, scores: FloatArray, distance_m: float) -> tuple[FloatArray, FloatArray]:
+def _merge_close(
+    pts: FloatArray, scores: FloatArray, distance_m: float, groups: NDArray[np.int64]
+) -> tuple[FloatArray, FloatArray]:
     n = pts.shape[0]
     order = np.argsort(-scores, kind="mergesort")  # stable: ties keep the input order
     taken = np.zeros(n, dtype=np.bool_)
@@ -257,7 +271,9 @@ def _merge_close(pts: FloatArray, scores: FloatArray, distance_m: float) -> tupl
             continue
         wx = wy = ws = 0.0
         for j in range(n):
-            if not taken[j] and math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]) < distance_m:
+            if taken[j] or (j != i and groups[j] == groups[i]):
+                continue
+            if math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]) < distance_m:
                 taken[j] = True
                 wx += scores[j] * pts[j, 0]
                 wy += scores[j] * pts[j, 1]
@@ -283,6 +299,7 @@ class PeopleDetector:
         cfg = self.config
         leg_pts: list[FloatArray] = []
         leg_scores: list[FloatArray] = []
+        leg_scan: list[NDArray[np.int64]] = []
         stamp = max((s.stamp_s for s in scans), default=0.0)
         for scan in scans:
             if not self._is_leg_scan(scan):
@@ -294,9 +311,12 @@ class PeopleDetector:
             mount = scan.mount or Pose2D(0.0, 0.0, 0.0)
             leg_pts.append(mount.transform_points(local))
             leg_scores.append(np.array([d.score for d in dets]))
+            leg_scan.append(np.full(len(dets), len(leg_scan), dtype=np.int64))
         if not leg_pts:
             return []
-        pts, scores = merge_close(np.concatenate(leg_pts), np.concatenate(leg_scores), cfg.merge_distance_m)
+        pts, scores = merge_close(
+            np.concatenate(leg_pts), np.concatenate(leg_scores), cfg.merge_distance_m, np.concatenate(leg_scan)
+        )
         people: list[tuple[float, float, float]] = []
         for i, j in pair_legs(pts, cfg.pair_distance_m):
             if j is None:
