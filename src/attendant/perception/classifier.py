@@ -240,6 +240,18 @@ def _ensemble_sum(
     return out
 
 
+def check_tree_shape(trees: int, depth: int | None, leaves: int | None) -> None:
+    """Raise ``ValueError`` unless ``trees >= 1``, ``depth`` is None or >= 1, ``leaves`` None or >= 2, and one of them limits."""
+    if trees < 1:
+        raise ValueError("trees must be >= 1")
+    if depth is not None and depth < 1:
+        raise ValueError("depth must be >= 1 (or None: no limit)")
+    if leaves is not None and leaves < 2:
+        raise ValueError("leaves must be >= 2 (or None: no limit)")
+    if depth is None and leaves is None:
+        raise ValueError("limit the trees by depth, leaves or both")
+
+
 @dataclass
 class TreeEnsembleLegClassifier:
     """Gradient-boosted trees leg classifier (see the module docstring).
@@ -253,7 +265,7 @@ class TreeEnsembleLegClassifier:
     feature_names: tuple[str, ...]
     all_feature_names: tuple[str, ...]
     trees: int = 150
-    depth: int | None = 3
+    depth: int | None = 5
     leaves: int | None = None
     learning_rate: float = 0.1
     subsample: float = 0.8
@@ -261,14 +273,7 @@ class TreeEnsembleLegClassifier:
     calibration_folds: int = 3
 
     def __post_init__(self) -> None:
-        if self.trees < 1:
-            raise ValueError("trees must be >= 1")
-        if self.depth is not None and self.depth < 1:
-            raise ValueError("depth must be >= 1 (or None: no limit)")
-        if self.leaves is not None and self.leaves < 2:
-            raise ValueError("leaves must be >= 2 (or None: no limit)")
-        if self.depth is None and self.leaves is None:
-            raise ValueError("limit the trees by depth, leaves or both")
+        check_tree_shape(self.trees, self.depth, self.leaves)
 
     def _model(self, seed: int) -> object:
         from sklearn.ensemble import GradientBoostingClassifier

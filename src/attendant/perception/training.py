@@ -23,7 +23,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from attendant.perception.classifier import LegClassifier, RbfSvmLegClassifier, TreeEnsembleLegClassifier
+from attendant.perception.classifier import (
+    LegClassifier,
+    RbfSvmLegClassifier,
+    TreeEnsembleLegClassifier,
+    check_tree_shape,
+)
 from attendant.perception.dataset import LEG, NOT_LEG, UNLABELLED, ClusterSet, label_scans
 from attendant.perception.evaluation import DetectionScores
 from attendant.perception.features import FEATURE_NAMES, CandidateConfig
@@ -264,14 +269,7 @@ class TreeShape:
     leaves: int | None = None
 
     def __post_init__(self) -> None:
-        if self.trees < 1:
-            raise ValueError("trees must be >= 1")
-        if self.depth is not None and self.depth < 1:
-            raise ValueError("depth must be >= 1 (or None: no limit)")
-        if self.leaves is not None and self.leaves < 2:
-            raise ValueError("leaves must be >= 2 (or None: no limit)")
-        if self.depth is None and self.leaves is None:
-            raise ValueError("limit the trees by depth, leaves or both")
+        check_tree_shape(self.trees, self.depth, self.leaves)
 
 
 @dataclass(frozen=True)
