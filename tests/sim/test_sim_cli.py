@@ -29,8 +29,10 @@ def short_scenario(tmp_path: Path, target_start: str = "{x_m: 2.2, y_m: 2.0, yaw
 def test_simulate_writes_summary_and_picture(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["simulate", str(short_scenario(tmp_path)), "--seed", "2", "--out", str(out), "--json", "--gif"]) == 0
-    summary = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
     assert summary == json.loads((out / "summary.json").read_text())
+    assert "frame 11/11" in captured.err  # the animation shows its progress
     assert summary["steps"] == 80 and summary["seed"] == 2
     assert summary["collisions"] == {"steps": 0, "events": 0}
     assert summary["final"]["people"]["target"]["state"] == "walking"
@@ -38,6 +40,13 @@ def test_simulate_writes_summary_and_picture(tmp_path, capsys):
     assert (out / "topdown.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with Image.open(out / "episode.gif") as gif:
         assert gif.n_frames == 11  # 2 s at 5 frames/s, both ends included
+
+
+def test_simulate_prints_a_readable_line(tmp_path, capsys):
+    assert main(["simulate", str(short_scenario(tmp_path)), "--out", str(tmp_path / "o")]) == 0
+    line = capsys.readouterr().out.strip()
+    assert line.startswith("scenario1: 80 steps, 0 collisions, min clearance map ")
+    assert "target centre" in line and "{" not in line
 
 
 def test_person_inside_a_wall_exits_2_with_one_line(tmp_path):

@@ -46,7 +46,12 @@ def _run_simulate(args: argparse.Namespace) -> int:
     plot_topdown(record, out / "topdown.png", config.robot.footprint_radius_m)
     written = ["summary.json", "topdown.png"]
     if args.gif:
-        animate_topdown(record, out / "episode.gif", config.robot.footprint_radius_m, GIF_FPS)
+
+        def _frame_done(done: int, total: int) -> None:
+            end = "\n" if done == total else ""
+            print(f"\rwriting {out / 'episode.gif'}: frame {done}/{total}", end=end, file=sys.stderr, flush=True)
+
+        animate_topdown(record, out / "episode.gif", config.robot.footprint_radius_m, GIF_FPS, _frame_done)
         written.append("episode.gif")
     print(f"wrote {', '.join(str(out / w) for w in written)}", file=sys.stderr)
     if args.json:
@@ -55,7 +60,8 @@ def _run_simulate(args: argparse.Namespace) -> int:
         c = summary["collisions"]
         print(
             f"{summary['scenario']}: {summary['steps']} steps, {c['events']} collisions, "
-            f"min clearance {summary['min_distance_m']}"
+            "min clearance "
+            + ", ".join(f"{k.replace('_', ' ')} {v:.2f} m" for k, v in summary["min_distance_m"].items())
         )
     return 0
 

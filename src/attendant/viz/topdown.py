@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -99,8 +100,17 @@ def plot_topdown(record: EpisodeRecord, path: Path, robot_radius_m: float) -> Pa
     return path
 
 
-def animate_topdown(record: EpisodeRecord, path: Path, robot_radius_m: float, fps: float) -> Path:
-    """Save an animated GIF of the recorded frames (people, robot, scan points); returns ``path``."""
+def animate_topdown(
+    record: EpisodeRecord,
+    path: Path,
+    robot_radius_m: float,
+    fps: float,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Save an animated GIF of the recorded frames (people, robot, scan points); returns ``path``.
+
+    ``progress(done, total)`` is called after each frame is drawn.
+    """
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     sc = record.scenario
@@ -121,6 +131,10 @@ def animate_topdown(record: EpisodeRecord, path: Path, robot_radius_m: float, fp
         ax.set_title(f"{sc.name}, seed {record.seed}: t = {truth.stamp_s:.1f} s", fontsize=9)
 
     anim = FuncAnimation(fig, frame, frames=len(record.truths))
-    anim.save(str(path), writer=PillowWriter(fps=max(1, round(fps))))
+    anim.save(
+        str(path),
+        writer=PillowWriter(fps=max(1, round(fps))),
+        progress_callback=None if progress is None else lambda i, n: progress(i + 1, n),
+    )
     plt.close(fig)
     return path
