@@ -89,13 +89,119 @@ def test_eval_detection_on_held_out_real_data(capsys: pytest.CaptureFixture[str]
     result = json.loads(capsys.readouterr().out)
     assert set(result) >= {"precision", "recall", "f1", "clusters", "false_positive_rate", "f1_negatives_1_in_50"}
     assert result["clusters"] > 3000
-    # Floors below the shipped model's measured figures on this held-out data (recall 0.70,
-    # F1 0.76, 1.2 % of the non-legs called legs; the previous model: recall 0.76, F1 0.74).
-    assert result["recall"] > 0.65
-    assert result["f1"] > 0.72
+    # Floors below the shipped model's measured figures on this held-out data (recall 0.75,
+    # F1 0.81, 0.9 % of the non-legs called legs; the depth-3 model before it: recall 0.70, F1 0.76).
+    assert result["recall"] > 0.7
+    assert result["f1"] > 0.77
     assert 0.0 < result["false_positive_rate"] < 0.02
     # Fewer non-legs per leg (leg_tracker's 1-in-50 test) can only raise F1.
     assert result["f1_negatives_1_in_50"] > result["f1"]
+
+
+def _label_before_each_scan(source: Path, path: Path, legs_xy: list[tuple[float, float]]) -> Path:
+    """A copy of ``source``'s scans with a /leg_cluster_positions PoseArray of ``legs_xy`` just before each."""
+    from rosbags.rosbag1 import Reader
+
+    t = STORE.types
+    poses = [
+        t["geometry_msgs/msg/Pose"](
+            position=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        )
+        for x, y in legs_xy
+    ]
+    header = t["std_msgs/msg/Header"](seq=0, stamp=t["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id="laser")
+    label = STORE.serialize_ros1(
+        t["geometry_msgs/msg/PoseArray"](header=header, poses=poses), "geometry_msgs/msg/PoseArray"
+    )
+    with Reader(source) as r, Writer(path) as w:
+        scans = w.add_connection("/scan", "sensor_msgs/msg/LaserScan", typestore=STORE)
+        labels = w.add_connection("/leg_cluster_positions", "geometry_msgs/msg/PoseArray", typestore=STORE)
+        for _, stamp, raw in r.messages():
+            w.write(labels, stamp - 1, label)
+            w.write(scans, stamp, raw)
+    return path
+
+
+def test_eval_detections_csv_scores_detect_output_against_labels(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the two legs' centres (radius 0.06 m, 1.5 m ahead) and a third label where nothing stands
+    bag = _label_before_each_scan(
+        legs_scan_bag(tmp_path / "legs.bag", 3), tmp_path / "labelled.bag", [(1.56, 0.15), (1.56, -0.15), (3.0, 2.0)]
+    )
+    out = tmp_path / "legs.csv"
+    assert main(["detect", str(bag), "--scan-topic", "/scan", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["eval", "detections-csv", str(out), "--bag", str(bag), "--scan-topic", "/scan", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["labelled_scans"] == 3 and result["labels"] == 9
+    assert result["detections"] == result["at_label"] == 6  # both legs in every scan, nothing else
+    assert result["found"] == 6 and result["recall"] == pytest.approx(6 / 9)
+    assert result["f1"] == pytest.approx(2 * (6 / 9) / (1 + 6 / 9))
+    # a tighter radius than the centroid's offset from the leg's centre finds nothing
+    assert (
+        main(
+            [
+                "eval",
+                "detections-csv",
+                str(out),
+                "--bag",
+                str(bag),
+                "--scan-topic",
+                "/scan",
+                "--radius",
+                "0.01",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    assert json.loads(capsys.readouterr().out)["found"] == 0
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("x,y\n", "header"),
+        ("stamp_ns,x_m,y_m,score\n100,1.0\n", "line 2: 2 fields"),
+        ("stamp_ns,x_m,y_m,score\n100,1.0,0.0,0.9\n1e3,1.0,0.0,0.9\n", "field 'stamp_ns': line 3"),
+        ("stamp_ns,x_m,y_m,score\n100,nan,0.0,0.9\n", "field 'x_m': line 2: not finite"),
+    ],
+)
+def test_a_malformed_detections_csv_names_the_line_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, message: str
+) -> None:
+    bag = _label_before_each_scan(legs_scan_bag(tmp_path / "legs.bag", 1), tmp_path / "labelled.bag", [(1.56, 0.15)])
+    csv = tmp_path / "bad.csv"
+    csv.write_text(text)
+    assert main(["eval", "detections-csv", str(csv), "--bag", str(bag), "--scan-topic", "/scan"]) == 2
+    err = capsys.readouterr().err
+    assert str(csv) in err and message in err and "Traceback" not in err
+
+
+def test_a_detections_csv_of_another_bag_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = _label_before_each_scan(legs_scan_bag(tmp_path / "legs.bag", 1), tmp_path / "labelled.bag", [(1.56, 0.15)])
+    csv = tmp_path / "other.csv"
+    csv.write_text("stamp_ns,x_m,y_m,score\n42,1.0,0.0,0.9\n")
+    assert main(["eval", "detections-csv", str(csv), "--bag", str(bag), "--scan-topic", "/scan"]) == 2
+    assert "no stamp_ns matches a labelled scan" in capsys.readouterr().err
+
+
+def test_detections_within_a_label_on_real_data(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = LEG_TRACKER / "positive_4_extracted.bag"
+    if not bag.is_file():
+        pytest.skip(f"real leg_tracker data not found in {LEG_TRACKER} (set ATTENDANT_DATA)")
+    out = tmp_path / "legs.csv"
+    assert main(["detect", str(bag), "--scan-topic", "/training_scan", "--level", "legs", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert (
+        main(["eval", "detections-csv", str(out), "--bag", str(bag), "--scan-topic", "/training_scan", "--json"]) == 0
+    )
+    result = json.loads(capsys.readouterr().out)
+    assert result["labelled_scans"] == 295 and result["labels"] == 415
+    # a floor below the shipped model's measured F1 0.770 (precision 0.794, recall 0.747)
+    assert result["f1"] > 0.74 and result["precision"] > 0.75
 
 
 def test_bench_perception_prints_json(capsys: pytest.CaptureFixture[str]) -> None:

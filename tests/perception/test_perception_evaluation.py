@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -50,3 +52,19 @@ def test_best_threshold_separates_separable_scores() -> None:
     p = np.array([0.9, 0.8, 0.3, 0.2, 0.1])
     truth = np.array([True, True, False, False, False])
     assert 0.3 < best_f1_threshold(p, truth) <= 0.8
+
+
+def test_points_are_scored_within_the_radius_frame_by_frame() -> None:
+    from attendant.perception.evaluation import score_points
+
+    frames = [
+        (np.array([[1.0, 0.0], [1.0, 0.1], [5.0, 5.0]]), np.array([[1.0, 0.05]])),  # two at the label, one astray
+        (np.zeros((0, 2)), np.array([[2.0, 0.0]])),  # a label missed
+    ]
+    s = score_points(frames, 0.1)
+    assert (s.detections, s.at_label, s.labels, s.found) == (3, 2, 2, 1)
+    assert s.precision == pytest.approx(2 / 3) and s.recall == 0.5
+    assert s.f1 == pytest.approx(2 * (2 / 3) * 0.5 / (2 / 3 + 0.5))
+    assert math.isnan(score_points([(np.zeros((0, 2)), np.array([[0.0, 0.0]]))]).precision)
+    with pytest.raises(ValueError, match="radius_m"):
+        score_points(frames, 0.0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -130,6 +131,81 @@ def _emit(result: dict[str, Any], as_json: bool) -> None:
     else:
         for k, v in result.items():
             print(f"{k}: {v:.4f}" if isinstance(v, float) else f"{k}: {v}")
+
+
+def _add_eval_csv(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("csv", type=Path, help="detections as `attendant detect` writes them: stamp_ns,x_m,y_m,score")
+    parser.add_argument("--bag", type=Path, required=True, help="the bag with the scans and their labels")
+    parser.add_argument("--scan-topic", required=True, help="sensor_msgs/LaserScan topic the CSV was made from")
+    parser.add_argument(
+        "--label-topic", default="/leg_cluster_positions", help="geometry_msgs/PoseArray labels (default %(default)s)"
+    )
+    parser.add_argument("--radius", type=float, default=0.15, help="match radius in m (default %(default)s)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+CSV_HEADER = "stamp_ns,x_m,y_m,score"
+
+
+def read_detections_csv(path: Path) -> dict[int, list[tuple[float, float]]]:
+    """The detections of a ``detect`` CSV by scan stamp (ns); a malformed file names the line and field."""
+    from attendant.errors import InputFileError
+
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(path, f"cannot read: {exc}") from None
+    if not lines or lines[0].strip() != CSV_HEADER:
+        raise InputFileError(path, f"the first line must be the header {CSV_HEADER!r}")
+    out: dict[int, list[tuple[float, float]]] = {}
+    names = CSV_HEADER.split(",")
+    for number, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(",")
+        if len(cells) != len(names):
+            raise InputFileError(path, f"line {number}: {len(cells)} fields, expected {len(names)}")
+        try:
+            stamp = int(cells[0])
+        except ValueError:
+            raise InputFileError(path, f"line {number}: not an integer: {cells[0]!r}", "stamp_ns") from None
+        xy = []
+        for name, cell in zip(names[1:3], cells[1:3], strict=True):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise InputFileError(path, f"line {number}: not a number: {cell!r}", name) from None
+            if not math.isfinite(value):
+                raise InputFileError(path, f"line {number}: not finite: {cell!r}", name)
+            xy.append(value)
+        out.setdefault(stamp, []).append((xy[0], xy[1]))
+    return out
+
+
+def _run_eval_csv(args: argparse.Namespace) -> int:
+    from attendant.io.bags import read_labelled_scans
+    from attendant.perception.evaluation import score_points
+
+    if not (math.isfinite(args.radius) and args.radius > 0):
+        raise AttendantError(f"--radius must be a positive number of metres, got {args.radius}")
+    detections = read_detections_csv(args.csv)
+    frames = []
+    matched: set[int] = set()
+    for labelled in read_labelled_scans(args.bag, args.scan_topic, args.label_topic):
+        if labelled.labels_xy_m.shape[0] == 0:
+            continue  # only labelled scans are scored
+        frames.append((detections.get(labelled.stamp_ns, []), labelled.labels_xy_m))
+        matched.add(labelled.stamp_ns)
+    if not frames:
+        raise AttendantError(f"{args.bag}: no scan on {args.scan_topic} has labels on {args.label_topic}")
+    if detections and not matched & detections.keys():
+        raise AttendantError(
+            f"{args.csv}: no stamp_ns matches a labelled scan of {args.bag} on {args.scan_topic} "
+            "(is it the CSV of this bag and topic?)"
+        )
+    result: dict[str, Any] = {**score_points(frames, args.radius).as_dict(), "labelled_scans": len(frames)}
+    _emit(result, args.json)
+    return 0
 
 
 def _add_train(parser: argparse.ArgumentParser) -> None:
@@ -375,6 +451,12 @@ COMMANDS = [
         help="cluster-level precision, recall and F1 of the leg classifier on labelled bags",
         add_arguments=_add_eval,
         run=_run_eval,
+    ),
+    Command(
+        path=("eval", "detections-csv"),
+        help="precision, recall and F1 of a `detect` CSV against a bag's labelled leg positions (within --radius)",
+        add_arguments=_add_eval_csv,
+        run=_run_eval_csv,
     ),
     Command(
         path=("eval", "detection-lobo"),

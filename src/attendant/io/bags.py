@@ -57,10 +57,14 @@ class PoseArrayMessage:
 
 @dataclass(frozen=True, eq=False)
 class LabelledScan:
-    """A scan with the labelled positions ``(N, 2)`` (scanner frame) that precede it in the bag."""
+    """A scan with the labelled positions ``(N, 2)`` (scanner frame) that precede it in the bag.
+
+    ``stamp_ns``: the scan's exact header stamp (ns), as ``attendant detect`` writes it.
+    """
 
     scan: LaserScan
     labels_xy_m: FloatArray
+    stamp_ns: int = 0
 
 
 @dataclass(frozen=True)
@@ -264,7 +268,7 @@ def read_labelled_scans(
         else:
             labels = pending if pending is not None else np.zeros((0, 2), dtype=np.float64)
             pending = None
-            yield LabelledScan(scan=scan_from_ros(msg), labels_xy_m=labels)
+            yield LabelledScan(scan=scan_from_ros(msg), labels_xy_m=labels, stamp_ns=_stamp_ns(msg.header.stamp))
 
 
 def _yaw_from_quaternion(q: Any) -> float:

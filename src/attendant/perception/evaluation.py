@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from attendant.perception.classifier import LegClassifier
 from attendant.perception.dataset import LEG, UNLABELLED, ClusterSet
@@ -202,3 +203,67 @@ def evaluate_orientation(
         return OrientationScores(math.nan, math.nan, people, detected, 0)
     deg = np.degrees(np.array(errors))
     return OrientationScores(float(np.median(deg)), float(np.quantile(deg, 0.9)), people, detected, len(errors))
+
+
+@dataclass(frozen=True)
+class PointScores:
+    """Detections against labelled positions: a detection is right when within the match radius
+    of a label (``at_label``), a label is found when a detection is within it of it (``found``)."""
+
+    detections: int
+    at_label: int
+    labels: int
+    found: int
+    radius_m: float
+
+    @property
+    def precision(self) -> float:
+        """Share of the detections at a label (NaN without detections)."""
+        return self.at_label / self.detections if self.detections else math.nan
+
+    @property
+    def recall(self) -> float:
+        """Share of the labels found (NaN without labels)."""
+        return self.found / self.labels if self.labels else math.nan
+
+    @property
+    def f1(self) -> float:
+        """Harmonic mean of precision and recall (0 when both are 0, NaN when either is undefined)."""
+        p, r = self.precision, self.recall
+        if math.isnan(p) or math.isnan(r):
+            return math.nan
+        return 2.0 * p * r / (p + r) if p + r > 0 else 0.0
+
+    def as_dict(self) -> dict[str, float | int]:
+        """JSON-ready figures."""
+        return {
+            "precision": self.precision,
+            "recall": self.recall,
+            "f1": self.f1,
+            "detections": self.detections,
+            "at_label": self.at_label,
+            "labels": self.labels,
+            "found": self.found,
+            "radius_m": self.radius_m,
+        }
+
+
+def score_points(frames: Iterable[tuple[ArrayLike, ArrayLike]], radius_m: float = 0.15) -> PointScores:
+    """Score detections ``(D, 2)`` against labels ``(L, 2)`` frame by frame (same frame, m).
+
+    Only frames with labels should be given: a frame without labels has no positives to find,
+    and its detections would all count as wrong.
+    """
+    if not radius_m > 0.0:
+        raise ValueError(f"radius_m must be > 0, got {radius_m}")
+    n_det = n_at = n_lab = n_found = 0
+    for detections, labels in frames:
+        d = np.asarray(detections, dtype=np.float64).reshape(-1, 2)
+        g = np.asarray(labels, dtype=np.float64).reshape(-1, 2)
+        n_det += d.shape[0]
+        n_lab += g.shape[0]
+        if d.shape[0] and g.shape[0]:
+            near = np.hypot(d[:, None, 0] - g[None, :, 0], d[:, None, 1] - g[None, :, 1]) <= radius_m
+            n_at += int(near.any(axis=1).sum())
+            n_found += int(near.any(axis=0).sum())
+    return PointScores(n_det, n_at, n_lab, n_found, radius_m)
