@@ -45,6 +45,17 @@ def seed(text: str) -> int:
     return value
 
 
+def positive_int(text: str) -> int:
+    """An ``argparse`` type for counts such as ``--jobs``: an integer of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
 def emit(result: Mapping[str, Any], as_json: bool) -> None:
     """Print a command's result: one JSON object on stdout, or one ``key: value`` line per entry."""
     if as_json:
@@ -80,11 +91,18 @@ def build_parser(commands: Sequence[Command]) -> argparse.ArgumentParser:
             groups[prefix] = parsers[prefix].add_subparsers(title="commands", metavar="COMMAND")
         return groups[prefix]
 
+    children: dict[tuple[str, ...], list[str]] = {}
+    for command in commands:
+        for depth in range(1, len(command.path)):
+            names = children.setdefault(command.path[:depth], [])
+            if command.path[depth] not in names:
+                names.append(command.path[depth])
     for command in commands:
         for depth in range(1, len(command.path)):
             prefix = command.path[:depth]
             if prefix not in parsers:
-                group = subparsers_of(prefix[:-1]).add_parser(prefix[-1], help=f"{prefix[-1]} commands")
+                listed = ", ".join(children[prefix])
+                group = subparsers_of(prefix[:-1]).add_parser(prefix[-1], help=f"{prefix[-1]}: {listed}")
                 group.set_defaults(_group=group)
                 parsers[prefix] = group
         sub = subparsers_of(command.path[:-1]).add_parser(command.path[-1], help=command.help, description=command.help)

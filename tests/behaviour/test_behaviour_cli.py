@@ -42,6 +42,8 @@ def test_waiting_position_on_the_shipped_scenarios(capsys: pytest.CaptureFixture
     scenario = load_scenario(path)
     target = scenario.final_target_pose()
     assert target is not None
+    assert (doc["target_x_m"], doc["target_y_m"]) == pytest.approx((target.x_m, target.y_m), abs=1e-3)
+    assert doc["target_reference"] == "hips on the seat"
     x, y = float(doc["x_m"]), float(doc["y_m"])
     assert math.hypot(x - target.x_m, y - target.y_m) == pytest.approx(doc["distance_to_target_m"], abs=1e-3)
     assert 0.45 <= float(doc["distance_to_target_m"]) <= 0.8

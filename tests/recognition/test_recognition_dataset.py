@@ -158,5 +158,7 @@ def test_experiment_runner_on_synthetic_episodes(monkeypatch: pytest.MonkeyPatch
 
 
 def test_cli_rejects_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["experiment", "recognition", "--jobs", "0"]) == 2
-    assert "--jobs must be >= 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["experiment", "recognition", "--jobs", "0"])
+    assert exc.value.code == 2
+    assert "argument --jobs: expected a positive integer, got 0" in capsys.readouterr().err

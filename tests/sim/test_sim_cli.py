@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from attendant.cli import main
@@ -103,3 +104,11 @@ def test_a_negative_or_non_integer_seed_is_a_usage_error(capsys):
         else:
             raise AssertionError("a bad seed was accepted")
         assert f"argument --seed: expected a non-negative integer, got {bad}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [["demo"], ["experiment", "attending"]])
+def test_jobs_below_one_is_a_usage_error(command, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*command, "--jobs", "0"])
+    assert exc.value.code == 2
+    assert "argument --jobs: expected a positive integer, got 0" in capsys.readouterr().err

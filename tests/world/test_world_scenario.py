@@ -56,6 +56,7 @@ GOOD_TARGET = "target: {start: {x_m: 2.0, y_m: 2.0}, script: [{walk: {to: [[5, 2
             "target.script[0].walk.to[0]",
         ),
         (GOOD_ROBOT + GOOD_TARGET + "seats: [{id: c, kind: sofa, pose: {x_m: 3, y_m: 3}}]\n", "seats[0].kind"),
+        (GOOD_ROBOT + GOOD_TARGET + "seats: [{id: c, kind: chair, pose: {x_m: 30, y_m: 3}}]\n", "seats[0].pose"),
         (GOOD_ROBOT + GOOD_TARGET + "duration_s: -3\n", "duration_s"),
         (GOOD_ROBOT + GOOD_TARGET + "colour: red\n", "colour"),
         ("robot: {start: {x_m: 0.1, y_m: 0.1}}\n" + GOOD_TARGET, "robot.start"),
@@ -70,7 +71,7 @@ def test_bad_scenario_names_the_field(tmp_path: Path, body: str, field: str) -> 
 
 
 def test_missing_map_and_file(tmp_path: Path) -> None:
-    with pytest.raises(InputFileError, match="does not exist"):
+    with pytest.raises(InputFileError, match=r"does not exist \(shipped scenarios by name: scenario1, "):
         load_scenario(tmp_path / "none.yaml")
     p = tmp_path / "s.yaml"
     p.write_text("map: nowhere.yaml\n" + GOOD_ROBOT + GOOD_TARGET)

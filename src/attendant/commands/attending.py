@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.cli import Command, seed
+from attendant.cli import Command, positive_int, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
@@ -53,7 +53,7 @@ def _write(
 def _add_experiment(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--subjects", type=int, default=15, help="simulated subjects per scenario (default 15)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the subjects (default 0)")
-    parser.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
+    parser.add_argument("--jobs", type=positive_int, default=2, help="parallel processes (default 2)")
     parser.add_argument(
         "--scenario", action="append", help="scenario name or file (repeatable; default: the four shipped)"
     )
@@ -74,7 +74,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
     paths = _scenarios(args.scenario)
     record_dir = args.out / "recordings" if args.record else None
-    summary, results = run_attending_experiment(cfg, max(1, args.jobs), paths, _progress, record_dir)
+    summary, results = run_attending_experiment(cfg, args.jobs, paths, _progress, record_dir)
     intro = (
         f"The paper's Sec. IV-C design over simulated subjects: {args.subjects} subjects x "
         f"{len({r.scenario for r in results})} scenarios x 2 conditions (with adaptive attendance / "
@@ -93,7 +93,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
 def _add_demo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("report/demo"), help="report folder (default report/demo)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated people (default 0)")
-    parser.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
+    parser.add_argument("--jobs", type=positive_int, default=2, help="parallel processes (default 2)")
     parser.add_argument(
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
@@ -110,8 +110,8 @@ def _run_demo(args: argparse.Namespace) -> int:
     cfg = ExperimentConfig(subjects=1, seed=args.seed)
     paths = _scenarios(None)
     record_dir = args.out / "recordings" if args.record else None
-    results = run_trials(paths, cfg, max(1, args.jobs), _progress, record_dir)
-    summary = summarise(results, time.perf_counter() - start, max(1, args.jobs))
+    results = run_trials(paths, cfg, args.jobs, _progress, record_dir)
+    summary = summarise(results, time.perf_counter() - start, args.jobs)
     summary.pop("scenarios")
     intro = (
         "One simulated subject per scenario, with adaptive attendance and without (follow only). "

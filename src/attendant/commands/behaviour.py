@@ -87,6 +87,11 @@ def _solve_scenario(name: str) -> tuple[Scenario, Pose2D, list[Pose2D], WaitingP
                 at[key] = round(float(getattr(result.maps, key)[iy, ix]), 4)
     out: dict[str, Any] = {
         "scenario": scenario.name,
+        # the seated person as the scenario places them: the hips on the seat (the running
+        # attendant searches around the tracked legs, about 0.45 m further in front)
+        "target_x_m": round(target.x_m, 3),
+        "target_y_m": round(target.y_m, 3),
+        "target_reference": "hips on the seat",
         "found": result.found,
         "x_m": round(x, 3),
         "y_m": round(y, 3),
@@ -299,7 +304,8 @@ def _run_bench(args: argparse.Namespace) -> int:
 COMMANDS = [
     Command(
         path=("waiting-position",),
-        help="the waiting position beside the scenario's seated target (paper's Eq. 1-4)",
+        help="the waiting position beside the scenario's seated target, placed at the hips on the seat "
+        "(paper's Eq. 1-4; the running attendant searches around the tracked legs, about 0.45 m in front)",
         add_arguments=_add_waiting,
         run=_run_waiting,
     ),

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command, seed
+from attendant.cli import Command, positive_int, seed
 from attendant.errors import AttendantError
 
 
@@ -26,7 +26,7 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
         help="angle to the seat: body yaw vs the seat's facing (default), or heading vs the bearing to the seat",
     )
     parser.add_argument("--period", type=float, default=0.2, help="time between window frames, s (default 0.2 = 5 Hz)")
-    parser.add_argument("--jobs", type=int, default=1, help="processes simulating episodes (default 1)")
+    parser.add_argument("--jobs", type=positive_int, default=1, help="processes simulating episodes (default 1)")
     parser.add_argument(
         "--sweep",
         action="store_true",
@@ -44,8 +44,6 @@ def _run(args: argparse.Namespace) -> int:
     from attendant.recognition.online import RecognizerConfig, WindowConfig
     from attendant.recognition.state_machine import StateMachineConfig
 
-    if args.jobs < 1:
-        raise AttendantError(f"--jobs must be >= 1, got {args.jobs}")
     if not 0.025 <= args.period <= 2.0:
         raise AttendantError(f"--period must be in [0.025, 2.0] s, got {args.period}")
     window = WindowConfig(period_s=args.period)

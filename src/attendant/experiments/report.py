@@ -66,6 +66,7 @@ TRIAL_COLUMNS = (
     "social_time_s",
     "min_clearance_m",
     "collisions",
+    "path_length_m",
     "settle_time_s",
 )
 
@@ -102,7 +103,8 @@ def write_report(
         f"- median follow distance while the target walked: {_fmt(summary['follow_distance_m_median'])} m "
         f"({_fmt(summary['follow_distance_steady_m_median'])} m from 3 s after they set off)",
         f"- median recognition latency: {_signed_s(summary['recognition_latency_s_median'])} the target arrived at "
-        f"the seat, {_signed_s(summary['recognition_latency_from_seated_s_median'])} the hips reached it",
+        "the seat (the end of their walk, before they turn and lower themselves), "
+        f"{_signed_s(summary['recognition_latency_from_seated_s_median'])} the hips reached it (seated)",
         f"- time to settle with adaptation (the robot at rest at its waiting position): median "
         f"{_fmt(summary['settle_time_s_median_with'])} s, longest {_fmt(summary['settle_time_s_max_with'])} s "
         f"after the target was seated; median {_fmt(summary['settle_after_switch_s_median_with'])} s, longest "
@@ -111,10 +113,11 @@ def write_report(
         f"- attendant cycle: median {_fmt(summary['pipeline_cycle_ms_median'])} ms, 99th percentile "
         f"{_fmt(summary['pipeline_cycle_ms_p99'])} ms, longest {_fmt(summary['pipeline_cycle_ms_max'])} ms; "
         f"share of cycles over one 40 Hz frame (25 ms): {_fmt(summary['pipeline_cycles_over_25ms'])} (each "
-        "trial's first cycle left out: in a fresh process it loads the compiled kernels)",
+        "trial's first cycle left out: in a fresh process it loads the compiled kernels; the first run after "
+        "installing also compiles them, a few seconds that are cached on disk: its times are not representative)",
         f"- closed-loop real-time factor {_fmt(summary['realtime_factor'])}: simulated time over the trials' own wall "
         f"time, with {summary.get('jobs', 1)} trial(s) running at a time (each shares the machine with the others); "
-        f"the whole run took {_fmt(summary['wall_s'])} s",
+        f"the trials took {_fmt(summary['wall_s'])} s",
         "",
         "Outcomes: " + "; ".join(f"`{k}`: {v}" for k, v in OUTCOMES.items()) + ".",
         "",

@@ -116,8 +116,10 @@ def plot_score_maps(
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")
-    ax.set_title("(a) scene")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=7, ncols=4, frameon=False)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("(a) scene: the searched window")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=7, ncols=4, frameon=False)
     if maps is not None:
         panels = [
             ("(b) f_ob: far from obstacles", maps.f_ob),
@@ -131,7 +133,8 @@ def plot_score_maps(
             image = ax.imshow(
                 shown, origin="lower", extent=maps.extent_m, cmap=cmap, vmin=0.0, vmax=max(1e-9, float(values.max()))
             )
-            fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+            bar = fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+            bar.set_label("score (1 = best)" if name.startswith("(e)") else "factor (0-1)", fontsize=8)
             for seat in seats:
                 ax.add_patch(Polygon(seat.corners_xy(), closed=True, fill=False, edgecolor="w", linewidth=1.0))
             _draw_people(ax, target, others, robot, result if name.startswith("(e)") else None)

@@ -36,8 +36,11 @@ def draw_map(ax: Axes, scenario: Scenario) -> None:
     ax.imshow(shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
     for seat in scenario.seats:
         ax.add_patch(Polygon(seat.corners_xy(), closed=True, facecolor="tan", edgecolor="saddlebrown", lw=1.0))
-        back = seat.pose.compose(Pose2D(-seat.depth_m / 2.0, seat.width_m / 2.0, 0.0))
-        ax.annotate(seat.seat_id, (back.x_m, back.y_m), fontsize=6, color="saddlebrown")
+        # the name in front of the seat, in the room (behind it is usually the wall)
+        front = seat.pose.compose(Pose2D(seat.depth_m / 2.0 + 0.25, 0.0, 0.0))
+        ax.annotate(
+            seat.seat_id, (front.x_m, front.y_m), fontsize=7, color="saddlebrown", ha="center", va="center", zorder=4
+        )
     ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)

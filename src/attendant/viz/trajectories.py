@@ -39,7 +39,7 @@ def plot_trials(path: str | Path, scenario: Scenario, trials: Sequence[TrialResu
         seated = [i for i, s in enumerate(log.target_state) if s is HumanState.SITTING]
         if seated:
             i = seated[0]
-            ax.plot(*log.robot_xy_m[i], "x", color="black", ms=7, label="robot when the target sat")
+            ax.plot(*log.robot_xy_m[i], "x", color="black", ms=7, zorder=5, label="robot when the target sat")
         if trial.waiting_xy_m is not None:
             ax.plot(*trial.waiting_xy_m, "*", color="tab:red", ms=14, label="waiting position")
         cond = "with adaptation" if trial.adaptive else "without (follow only)"

@@ -287,7 +287,8 @@ def load_scenario(path: str | Path) -> Scenario:
     try:
         doc = yaml.safe_load(src.read_text())
     except FileNotFoundError:
-        raise InputFileError(src, "scenario file does not exist") from None
+        names = ", ".join(p.stem for p in shipped_scenarios())
+        raise InputFileError(src, f"scenario file does not exist (shipped scenarios by name: {names})") from None
     except (OSError, yaml.YAMLError) as exc:
         raise InputFileError(src, f"cannot read scenario YAML: {one_line(exc)}") from None
     f = _Fields(src, doc, "")
@@ -307,6 +308,13 @@ def load_scenario(path: str | Path) -> Scenario:
             raise InputFileError(src, str(exc), f"seats[{i}]") from None
         if any(seat.seat_id == other.seat_id for other in seats):
             raise InputFileError(src, f"duplicate seat id {seat.seat_id!r}", f"seats[{i}].id")
+        hx, hy = seat.depth_m / 2.0, seat.width_m / 2.0
+        corners = seat.pose.transform_points(np.array([[hx, hy], [hx, -hy], [-hx, hy], [-hx, -hy]]))
+        if not grid.inside(corners).all():
+            p = seat.pose
+            raise InputFileError(
+                src, f"the seat at ({p.x_m:.2f}, {p.y_m:.2f}) m reaches outside the map", f"seats[{i}].pose"
+            )
         seats.append(seat)
     robot = f.sub("robot")
     robot.check_keys({"start"})
