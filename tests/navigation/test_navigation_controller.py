@@ -36,6 +36,21 @@ def test_on_track_command_is_the_feed_forward_velocity_in_the_base_frame() -> No
     assert out.twist.wz_radps == pytest.approx(0.0, abs=1e-9)
 
 
+def test_after_the_plan_ends_the_robot_is_held_at_its_last_point() -> None:
+    # a plan that ends still creeping at 0.1 m/s (a planner's goal speed tolerance)
+    traj = straight(speed=0.1, duration_s=1.0)
+    p_end, v_end = traj.sample(1.0)
+    assert v_end == pytest.approx([0.1, 0.0])  # at its last sample, its last velocity
+    p_after, v_after = traj.sample(3.0)
+    assert p_after == pytest.approx(p_end) and v_after == pytest.approx([0.0, 0.0])
+    # on the end point, after the end: no command (holding 0.1 m/s against a fixed point would
+    # settle the robot 0.1 / k_p m beyond it)
+    ctl = TrajectoryController(CFG)
+    pose = Pose2D(float(p_end[0]), float(p_end[1]), 0.0)
+    out = ctl.command(traj, 3.0, pose, Twist2D(0.0, 0.0, 0.0), 0.025, np.zeros((0, 2)), [], 0.0)
+    assert math.hypot(out.twist.vx_mps, out.twist.vy_mps) == pytest.approx(0.0, abs=1e-12)
+
+
 def test_position_error_is_corrected_within_the_limits() -> None:
     traj = straight()
     ctl = TrajectoryController(CFG)

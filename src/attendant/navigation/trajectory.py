@@ -60,10 +60,18 @@ class Trajectory:
         return np.asarray(np.diff(self.velocities, axis=0) / dt, dtype=np.float64)
 
     def sample(self, t_s: float) -> tuple[FloatArray, FloatArray]:
-        """Position ``(2,)`` and velocity ``(2,)`` at time ``t_s``, clamped to the ends."""
+        """Position ``(2,)`` and velocity ``(2,)`` at time ``t_s``.
+
+        Before the start: the first sample. After the end the reference stands at the last
+        position with zero velocity: a plan's end is where the robot is to stop (holding the
+        last, small, velocity against a fixed position would settle the robot ``v / k_p``
+        beyond it under a proportional controller).
+        """
         t = float(np.clip(t_s, self.t_s[0], self.t_s[-1]))
         pos = np.array([np.interp(t, self.t_s, self.x_m), np.interp(t, self.t_s, self.y_m)])
-        if t >= self.t_s[-1]:
+        if t_s > self.t_s[-1]:
+            vel = np.zeros(2)
+        elif t >= self.t_s[-1]:
             vel = np.array([self.vx_mps[-1], self.vy_mps[-1]])
         else:
             vel = np.array([np.interp(t, self.t_s, self.vx_mps), np.interp(t, self.t_s, self.vy_mps)])
