@@ -45,15 +45,15 @@ def test_robot_in_front_of_face_then_at_front_left() -> None:
 
 
 def test_time_to_rest_counts_from_the_seating_or_any_moment() -> None:
-    # the robot moves 0.1 m per cycle for 10 cycles (0.1 s each), then stands still
-    robot = np.vstack([np.c_[np.arange(10) * 0.1, np.zeros(10)], np.tile([1.0, 0.0], (10, 1))])
+    # the robot moves 0.1 m per cycle (0.1 s each) to x = 0.9, then stands at x = 0.95
+    robot = np.vstack([np.c_[np.arange(10) * 0.1, np.zeros(10)], np.tile([0.95, 0.0], (10, 1))])
     seated_late = trial_measures(_log(robot, seated_from=15))
     assert seated_late["settle_time_s"] == 0.0  # at rest before the target sat
     seated_early = trial_measures(_log(robot, seated_from=3))
-    assert seated_early["settle_time_s"] == pytest.approx(0.6)  # last away at t = 0.8 s (0.2 m off); at rest 0.9
+    assert seated_early["settle_time_s"] == pytest.approx(0.6)  # last 0.15 m off at t = 0.8 s; at rest 0.9
     log = _log(robot, seated_from=15)
     assert time_to_rest_s(log, 0.0, 0.1) == pytest.approx(0.9)
-    assert time_to_rest_s(log, 0.0, 0.35) == pytest.approx(0.7)  # 0.4 m off at t = 0.6 s
+    assert time_to_rest_s(log, 0.0, 0.3) == pytest.approx(0.7)  # last 0.35 m off at t = 0.6 s
     assert math.isnan(time_to_rest_s(log, 5.0, 0.1))  # after the log's end
 
 

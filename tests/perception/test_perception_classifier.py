@@ -91,7 +91,7 @@ def test_boosted_trees_bad_hyperparameters_and_feature_shapes() -> None:
         lambda names: TreeEnsembleLegClassifier(names, FEATURE_NAMES),
         lambda names: TreeEnsembleLegClassifier(names, FEATURE_NAMES, depth=None, leaves=15),
     ],
-    ids=["rbf_svm", "trees_depth_3", "trees_15_leaves"],
+    ids=["rbf_svm", "trees_default_depth_5", "trees_15_leaves"],
 )
 def test_save_load_round_trip(tmp_path: Path, make: Any) -> None:
     x, y = toy_data(200)
@@ -161,13 +161,13 @@ def test_bad_tree_arrays_are_clear_errors(tmp_path: Path) -> None:
 
     left = arrays["tree_left"].copy()
     left[0, 0] = left.shape[1]
-    with pytest.raises(InputFileError, match="child ids out of range"):
+    with pytest.raises(InputFileError, match="tree_left holds node ids out of range"):
         load_classifier(changed("l.npz", "tree_left", left), NAMES)
     feature = arrays["tree_feature"].copy()
     feature[0, 0] = -1
     with pytest.raises(InputFileError, match="tree_feature"):
         load_classifier(changed("f.npz", "tree_feature", feature), NAMES)
-    with pytest.raises(InputFileError, match="differ in shape"):
+    with pytest.raises(InputFileError, match=r"tree_value has shape \(5, 2\)"):
         load_classifier(changed("s.npz", "tree_value", arrays["tree_value"][:, :2]), NAMES)
     with pytest.raises(InputFileError, match="scalars"):
         load_classifier(changed("c.npz", "scalars", arrays["scalars"][:3]), NAMES)

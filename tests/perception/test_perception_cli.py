@@ -136,7 +136,7 @@ def test_eval_detections_csv_scores_detect_output_against_labels(
     assert main(["eval", "detections-csv", str(out), "--bag", str(bag), "--scan-topic", "/scan", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["labelled_scans"] == 3 and result["labels"] == 9
-    assert result["detections"] == result["at_label"] == 6  # both legs in every scan, nothing else
+    assert result["detections"] == result["at_label"] == result["matched"] == 6  # both legs in every scan
     assert result["found"] == 6 and result["recall"] == pytest.approx(6 / 9)
     assert result["f1"] == pytest.approx(2 * (6 / 9) / (1 + 6 / 9))
     # a tighter radius than the centroid's offset from the leg's centre finds nothing
@@ -160,6 +160,19 @@ def test_eval_detections_csv_scores_detect_output_against_labels(
     assert json.loads(capsys.readouterr().out)["found"] == 0
 
 
+def test_scans_labelled_with_no_legs_count_their_detections_as_wrong(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = _label_before_each_scan(legs_scan_bag(tmp_path / "legs.bag", 2), tmp_path / "labelled.bag", [])
+    out = tmp_path / "legs.csv"
+    assert main(["detect", str(bag), "--scan-topic", "/scan", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["eval", "detections-csv", str(out), "--bag", str(bag), "--scan-topic", "/scan", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)  # valid JSON: an undefined recall is null
+    assert result["labelled_scans"] == 2 and result["labels"] == 0
+    assert result["detections"] == 4 and result["precision"] == 0.0 and result["recall"] is None
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -167,6 +180,7 @@ def test_eval_detections_csv_scores_detect_output_against_labels(
         ("stamp_ns,x_m,y_m,score\n100,1.0\n", "line 2: 2 fields"),
         ("stamp_ns,x_m,y_m,score\n100,1.0,0.0,0.9\n1e3,1.0,0.0,0.9\n", "field 'stamp_ns': line 3"),
         ("stamp_ns,x_m,y_m,score\n100,nan,0.0,0.9\n", "field 'x_m': line 2: not finite"),
+        ("stamp_ns,x_m,y_m,score\n100,1.0,0.0,1.5\n", "field 'score': line 2: not in [0, 1]"),
     ],
 )
 def test_a_malformed_detections_csv_names_the_line_and_field(

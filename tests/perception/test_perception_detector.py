@@ -197,3 +197,7 @@ def test_legs_merge_across_scanners_only() -> None:
     assert merge_close(pts, scores, 0.15)[0].shape == (2, 2)  # without groups every close pair merges
     with pytest.raises(ValueError, match="groups"):
         merge_close(pts, scores, 0.15, np.array([0, 1]))
+    # one scan's leg takes only the nearest of another scan's two legs near it (those stay two)
+    three = np.array([[1.0, 0.0], [0.9, 0.0], [1.12, 0.0]])
+    xy, _ = merge_close(three, np.array([0.9, 0.8, 0.7]), 0.15, np.array([0, 1, 1]))
+    np.testing.assert_allclose(xy, [[(0.9 * 1.0 + 0.8 * 0.9) / 1.7, 0.0], [1.12, 0.0]])

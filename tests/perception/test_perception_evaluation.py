@@ -65,6 +65,15 @@ def test_points_are_scored_within_the_radius_frame_by_frame() -> None:
     assert (s.detections, s.at_label, s.labels, s.found) == (3, 2, 2, 1)
     assert s.precision == pytest.approx(2 / 3) and s.recall == 0.5
     assert s.f1 == pytest.approx(2 * (2 / 3) * 0.5 / (2 / 3 + 0.5))
+    # one to one, the second detection at the label is a false positive
+    assert s.matched == 1
+    assert s.as_dict()["precision_one_to_one"] == pytest.approx(1 / 3)
+    assert s.f1_one_to_one == pytest.approx(2 * (1 / 3) * 0.5 / (1 / 3 + 0.5))
     assert math.isnan(score_points([(np.zeros((0, 2)), np.array([[0.0, 0.0]]))]).precision)
+    # a labelled frame without legs: its detection is wrong
+    empty = score_points([(np.array([[1.0, 1.0]]), np.zeros((0, 2)))])
+    assert (empty.detections, empty.at_label, empty.precision) == (1, 0, 0.0)
     with pytest.raises(ValueError, match="radius_m"):
         score_points(frames, 0.0)
+    with pytest.raises(ValueError, match=r"detections must have shape \(n, 2\)"):
+        score_points([(np.zeros((3, 4)), np.zeros((1, 2)))])

@@ -80,3 +80,19 @@ def test_tree_shape_reaches_the_classifier() -> None:
         TreeShape(depth=None, leaves=None)
     with pytest.raises(ValueError, match="trees must be"):
         TreeShape(trees=0)
+
+
+def test_the_commands_tree_defaults_are_the_training_defaults() -> None:
+    # the CLI keeps its own copy (it must not import the training code to build its parser)
+    from attendant.commands import detect
+    from attendant.perception.classifier import TreeEnsembleLegClassifier
+    from attendant.perception.training import TreeShape
+
+    shape = TreeShape()
+    assert (
+        shape.trees,
+        shape.depth,
+        shape.leaves,
+    ) == (detect.DEFAULT_TREES, detect.DEFAULT_TREE_DEPTH, detect.DEFAULT_TREE_LEAVES)
+    clf = TreeEnsembleLegClassifier(("a",), ("a",))
+    assert (clf.trees, clf.depth, clf.leaves) == (shape.trees, shape.depth, shape.leaves)

@@ -48,6 +48,15 @@ def test_simulate_prints_a_readable_line(tmp_path, capsys):
     line = capsys.readouterr().out.strip()
     assert line.startswith("scenario1: 80 steps, 0 collisions, min clearance map ")
     assert "target centre" in line and "{" not in line
+    # a scenario without seats has no seat clearance: a dash, not a crash
+    corridor = Path(resolve_scenario("scenario1")).parent / "corridor.yaml"
+    bare = tmp_path / "bare.yaml"
+    bare.write_text(
+        f"name: bare\nmap: {corridor}\nduration_s: 1\nrobot: {{start: {{x_m: 1.2, y_m: 2.0}}}}\n"
+        "target: {start: {x_m: 2.2, y_m: 2.0}, script: [{walk: {to: [[4.0, 2.0]]}}]}\n"
+    )
+    assert main(["simulate", str(bare), "--out", str(tmp_path / "b")]) == 0
+    assert "seats -," in capsys.readouterr().out
 
 
 def test_person_inside_a_wall_exits_2_with_one_line(tmp_path):

@@ -24,8 +24,10 @@ DEFAULT_SIM_SCANS = 1500
 DEFAULT_TREES = 150
 DEFAULT_TREE_DEPTH: int | None = 5
 DEFAULT_TREE_LEAVES: int | None = None
-"""The boosted trees' size for ``train detector`` and ``eval detection-lobo`` (number, maximum depth,
-maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3."""
+"""These three: the boosted trees' size for ``train detector`` and ``eval detection-lobo`` (number,
+maximum depth, maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3;
+``perception.training.TreeShape``'s defaults, kept here so that building the parser imports no
+training code (a test keeps them equal)."""
 
 
 def _detector(model: Path | None, threshold: float | None) -> Any:
@@ -126,8 +128,8 @@ def _run_eval(args: argparse.Namespace) -> int:
 
 
 def _emit(result: dict[str, Any], as_json: bool) -> None:
-    if as_json:
-        print(json.dumps(result))
+    if as_json:  # an undefined figure (NaN) is null: JSON has no NaN
+        print(json.dumps({k: None if isinstance(v, float) and math.isnan(v) else v for k, v in result.items()}))
     else:
         for k, v in result.items():
             print(f"{k}: {v:.4f}" if isinstance(v, float) else f"{k}: {v}")
@@ -169,16 +171,18 @@ def read_detections_csv(path: Path) -> dict[int, list[tuple[float, float]]]:
             stamp = int(cells[0])
         except ValueError:
             raise InputFileError(path, f"line {number}: not an integer: {cells[0]!r}", "stamp_ns") from None
-        xy = []
-        for name, cell in zip(names[1:3], cells[1:3], strict=True):
+        values = []
+        for name, cell in zip(names[1:], cells[1:], strict=True):
             try:
                 value = float(cell)
             except ValueError:
                 raise InputFileError(path, f"line {number}: not a number: {cell!r}", name) from None
             if not math.isfinite(value):
                 raise InputFileError(path, f"line {number}: not finite: {cell!r}", name)
-            xy.append(value)
-        out.setdefault(stamp, []).append((xy[0], xy[1]))
+            values.append(value)
+        if not 0.0 <= values[2] <= 1.0:
+            raise InputFileError(path, f"line {number}: not in [0, 1]: {cells[3]!r}", "score")
+        out.setdefault(stamp, []).append((values[0], values[1]))
     return out
 
 
@@ -192,8 +196,8 @@ def _run_eval_csv(args: argparse.Namespace) -> int:
     frames = []
     matched: set[int] = set()
     for labelled in read_labelled_scans(args.bag, args.scan_topic, args.label_topic):
-        if labelled.labels_xy_m.shape[0] == 0:
-            continue  # only labelled scans are scored
+        if not labelled.labelled:
+            continue  # only labelled scans are scored (a label listing no legs counts)
         frames.append((detections.get(labelled.stamp_ns, []), labelled.labels_xy_m))
         matched.add(labelled.stamp_ns)
     if not frames:

@@ -61,7 +61,10 @@ def _run_simulate(args: argparse.Namespace) -> int:
         print(
             f"{summary['scenario']}: {summary['steps']} steps, {c['events']} collisions, "
             "min clearance "
-            + ", ".join(f"{k.replace('_', ' ')} {v:.2f} m" for k, v in summary["min_distance_m"].items())
+            + ", ".join(
+                f"{k.replace('_', ' ')} " + ("-" if v is None else f"{v:.2f} m")
+                for k, v in summary["min_distance_m"].items()
+            )
         )
     return 0
 

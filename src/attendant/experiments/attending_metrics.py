@@ -61,8 +61,6 @@ class TrialLog:
         clearance_m: ``(T,)`` distance from the robot's footprint edge to the nearest obstacle
             (map and seats); negative when overlapping.
         collided: ``(T,)`` whether the robot touched an obstacle or a person.
-        settle_from_s: the attendant's switch to Sitting (s), None if it never switched; kept
-            for :func:`time_to_rest_s`, the measures count from the target's true seating.
     """
 
     stamps_s: FloatArray
@@ -73,7 +71,6 @@ class TrialLog:
     others_xy_m: FloatArray
     clearance_m: FloatArray
     collided: np.ndarray
-    settle_from_s: float | None = None
 
 
 MEASURES: dict[str, tuple[str, str]] = {

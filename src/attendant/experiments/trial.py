@@ -251,7 +251,6 @@ def run_trial(
         others_xy_m=np.asarray(rows["others"], dtype=np.float64).reshape(len(rows["t"]), n_others, 2),
         clearance_m=np.asarray(rows["clear"], dtype=np.float64),
         collided=np.asarray(rows["hit"], dtype=bool),
-        settle_from_s=recognised_at,
     )
     measures = trial_measures(log, cfg.metrics)
     walking = np.array([state is HumanState.WALKING for state in log.target_state], dtype=bool)

@@ -60,11 +60,13 @@ class LabelledScan:
     """A scan with the labelled positions ``(N, 2)`` (scanner frame) that precede it in the bag.
 
     ``stamp_ns``: the scan's exact header stamp (ns), as ``attendant detect`` writes it.
+    ``labelled``: a label message came for this scan (it may list no position: no legs).
     """
 
     scan: LaserScan
     labels_xy_m: FloatArray
     stamp_ns: int = 0
+    labelled: bool = False
 
 
 @dataclass(frozen=True)
@@ -266,9 +268,12 @@ def read_labelled_scans(
         if topic == label_topic:
             pending = _positions_xy(msg)
         else:
+            labelled = pending is not None
             labels = pending if pending is not None else np.zeros((0, 2), dtype=np.float64)
             pending = None
-            yield LabelledScan(scan=scan_from_ros(msg), labels_xy_m=labels, stamp_ns=_stamp_ns(msg.header.stamp))
+            yield LabelledScan(
+                scan=scan_from_ros(msg), labels_xy_m=labels, stamp_ns=_stamp_ns(msg.header.stamp), labelled=labelled
+            )
 
 
 def _yaw_from_quaternion(q: Any) -> float:

@@ -371,15 +371,22 @@ class TreeEnsembleLegClassifier:
         clf.sigmoid_a_, clf.sigmoid_b_ = a, b
         shape = clf.tree_feature_.shape
         if len(shape) != 2 or shape[0] < 1 or shape[1] < 1:
-            raise ValueError("tree arrays must be (trees, nodes) with at least one of each")
-        for arr in (clf.tree_threshold_, clf.tree_left_, clf.tree_right_, clf.tree_value_):
+            raise ValueError(f"tree_feature must be (trees, nodes) with at least one of each, got shape {shape}")
+        named = {
+            "tree_threshold": clf.tree_threshold_,
+            "tree_left": clf.tree_left_,
+            "tree_right": clf.tree_right_,
+            "tree_value": clf.tree_value_,
+        }
+        for name, arr in named.items():
             if arr.shape != shape:
-                raise ValueError("tree arrays differ in shape")
+                raise ValueError(f"{name} has shape {arr.shape}, tree_feature {shape}")
         if clf.tree_feature_.min() < 0 or clf.tree_feature_.max() >= len(names):
             raise ValueError("tree_feature indexes a feature out of range")
-        for child in (clf.tree_left_, clf.tree_right_):
+        for name in ("tree_left", "tree_right"):
+            child = named[name]
             if child.min() < 0 or child.max() >= shape[1]:
-                raise ValueError("tree child ids out of range")
+                raise ValueError(f"{name} holds node ids out of range")
         clf._prepare()
         return clf
 

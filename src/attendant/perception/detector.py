@@ -239,15 +239,17 @@ def merge_close(
 ) -> tuple[FloatArray, FloatArray]:
     """Merge points ``(L, 2)`` closer than ``distance_m`` (score-weighted mean, max score).
 
-    The best-scored point not yet taken takes every untaken point within ``distance_m`` of it
-    that is of another group (``groups``: ``(L,)`` labels, such as the scan each point came
-    from; ``None``: every point its own group). Points of one group are never merged.
+    The best-scored point not yet taken takes, of every other group, the nearest untaken
+    point within ``distance_m`` of it (``groups``: ``(L,)`` labels, such as the scan each
+    point came from; ``None``: every point its own group). Points of one group are never
+    merged.
     """
     if points_xy_m.shape[0] < 2:
         return points_xy_m, scores
     labels = np.arange(points_xy_m.shape[0]) if groups is None else np.asarray(groups, dtype=np.int64)
     if labels.shape != (points_xy_m.shape[0],):
         raise ValueError(f"groups must have shape ({points_xy_m.shape[0]},), got {labels.shape}")
+    labels = np.unique(labels, return_inverse=True)[1].astype(np.int64)  # 0 .. G - 1
     return _merge_close(
         np.ascontiguousarray(points_xy_m, dtype=np.float64),
         np.ascontiguousarray(scores, dtype=np.float64),
@@ -265,15 +267,26 @@ def _merge_close(
     taken = np.zeros(n, dtype=np.bool_)
     out_xy = np.empty((n, 2))
     out_s = np.empty(n)
+    n_groups = groups.max() + 1
+    nearest = np.empty(n_groups, dtype=np.int64)
+    nearest_d = np.empty(n_groups)
     k = 0
     for i in order:
         if taken[i]:
             continue
-        wx = wy = ws = 0.0
+        nearest[:] = -1
+        nearest_d[:] = distance_m
         for j in range(n):
-            if taken[j] or (j != i and groups[j] == groups[i]):
+            if taken[j] or j == i or groups[j] == groups[i]:
                 continue
-            if math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]) < distance_m:
+            d = math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
+            if d < nearest_d[groups[j]]:
+                nearest[groups[j]], nearest_d[groups[j]] = j, d
+        taken[i] = True
+        wx, wy, ws = scores[i] * pts[i, 0], scores[i] * pts[i, 1], scores[i]
+        for g in range(n_groups):
+            j = nearest[g]
+            if j >= 0:
                 taken[j] = True
                 wx += scores[j] * pts[j, 0]
                 wy += scores[j] * pts[j, 1]

@@ -207,32 +207,40 @@ def evaluate_orientation(
 
 @dataclass(frozen=True)
 class PointScores:
-    """Detections against labelled positions: a detection is right when within the match radius
-    of a label (``at_label``), a label is found when a detection is within it of it (``found``)."""
+    """Detections against labelled positions, within the match radius.
+
+    The issue-style rule: a detection is right when within the radius of a label
+    (``at_label``), a label is found when a detection is within it (``found``); duplicate
+    detections of one leg all count as right. ``matched`` pairs detections and labels one to
+    one instead (greedily, nearest first): the usual detection precision and recall.
+    """
 
     detections: int
     at_label: int
     labels: int
     found: int
+    matched: int
     radius_m: float
 
     @property
     def precision(self) -> float:
         """Share of the detections at a label (NaN without detections)."""
-        return self.at_label / self.detections if self.detections else math.nan
+        return _ratio(self.at_label, self.detections)
 
     @property
     def recall(self) -> float:
         """Share of the labels found (NaN without labels)."""
-        return self.found / self.labels if self.labels else math.nan
+        return _ratio(self.found, self.labels)
 
     @property
     def f1(self) -> float:
         """Harmonic mean of precision and recall (0 when both are 0, NaN when either is undefined)."""
-        p, r = self.precision, self.recall
-        if math.isnan(p) or math.isnan(r):
-            return math.nan
-        return 2.0 * p * r / (p + r) if p + r > 0 else 0.0
+        return _f1(self.precision, self.recall)
+
+    @property
+    def f1_one_to_one(self) -> float:
+        """F1 of the one-to-one matching."""
+        return _f1(_ratio(self.matched, self.detections), _ratio(self.matched, self.labels))
 
     def as_dict(self) -> dict[str, float | int]:
         """JSON-ready figures."""
@@ -240,30 +248,63 @@ class PointScores:
             "precision": self.precision,
             "recall": self.recall,
             "f1": self.f1,
+            "precision_one_to_one": _ratio(self.matched, self.detections),
+            "recall_one_to_one": _ratio(self.matched, self.labels),
+            "f1_one_to_one": self.f1_one_to_one,
             "detections": self.detections,
             "at_label": self.at_label,
             "labels": self.labels,
             "found": self.found,
+            "matched": self.matched,
             "radius_m": self.radius_m,
         }
+
+
+def _ratio(a: int, b: int) -> float:
+    return a / b if b else math.nan
+
+
+def _f1(p: float, r: float) -> float:
+    if math.isnan(p) or math.isnan(r):
+        return math.nan
+    return 2.0 * p * r / (p + r) if p + r > 0 else 0.0
+
+
+def _points(value: ArrayLike, name: str) -> np.ndarray:
+    a = np.asarray(value, dtype=np.float64)
+    if a.size == 0:
+        return np.zeros((0, 2))
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2), got {a.shape}")
+    return a
 
 
 def score_points(frames: Iterable[tuple[ArrayLike, ArrayLike]], radius_m: float = 0.15) -> PointScores:
     """Score detections ``(D, 2)`` against labels ``(L, 2)`` frame by frame (same frame, m).
 
-    Only frames with labels should be given: a frame without labels has no positives to find,
-    and its detections would all count as wrong.
+    Give every labelled frame, also one whose label lists no position (its detections are
+    all wrong); frames that were never labelled must be left out.
     """
     if not radius_m > 0.0:
         raise ValueError(f"radius_m must be > 0, got {radius_m}")
-    n_det = n_at = n_lab = n_found = 0
+    n_det = n_at = n_lab = n_found = n_matched = 0
     for detections, labels in frames:
-        d = np.asarray(detections, dtype=np.float64).reshape(-1, 2)
-        g = np.asarray(labels, dtype=np.float64).reshape(-1, 2)
+        d = _points(detections, "detections")
+        g = _points(labels, "labels")
         n_det += d.shape[0]
         n_lab += g.shape[0]
         if d.shape[0] and g.shape[0]:
-            near = np.hypot(d[:, None, 0] - g[None, :, 0], d[:, None, 1] - g[None, :, 1]) <= radius_m
+            dist = np.hypot(d[:, None, 0] - g[None, :, 0], d[:, None, 1] - g[None, :, 1])
+            near = dist <= radius_m
             n_at += int(near.any(axis=1).sum())
             n_found += int(near.any(axis=0).sum())
-    return PointScores(n_det, n_at, n_lab, n_found, radius_m)
+            free_d = np.ones(d.shape[0], dtype=bool)
+            free_g = np.ones(g.shape[0], dtype=bool)
+            for k in np.argsort(dist, axis=None, kind="stable"):
+                i, j = divmod(int(k), g.shape[0])
+                if dist[i, j] > radius_m:
+                    break
+                if free_d[i] and free_g[j]:
+                    free_d[i] = free_g[j] = False
+                    n_matched += 1
+    return PointScores(n_det, n_at, n_lab, n_found, n_matched, radius_m)

@@ -59,7 +59,7 @@ class TruthLog:
             self.sat_at_s = truth.stamp_s
         return self.sat_at_s is not None and truth.stamp_s - self.sat_at_s >= self.after_seated_s
 
-    def trial_log(self, settle_from_s: float | None) -> TrialLog:
+    def trial_log(self) -> TrialLog:
         """The in-process trial's log of these steps."""
         n = len(self.stamps_s)
         k = len(self.others[0]) if self.others else 0
@@ -72,7 +72,6 @@ class TruthLog:
             others_xy_m=np.asarray(self.others, dtype=np.float64).reshape(n, k, 2),
             clearance_m=np.asarray(self.clearance, dtype=np.float64),
             collided=np.asarray(self.collided, dtype=bool),
-            settle_from_s=settle_from_s,
         )
 
 
@@ -117,7 +116,7 @@ def trial_figures(log: TrialLog, outcome: str, recognised_at_s: float | None, sa
 def wire_outcome(truth: TruthLog, wire: WireLog, adaptive: bool) -> dict[str, Any]:
     """The outcome and figures of a trial run over DDS (``run_trial``'s rules on what the wire carries)."""
     recognised = wire.recognised_at_s()
-    log = truth.trial_log(recognised)
+    log = truth.trial_log()
     collisions = trial_measures(log, MetricsConfig())["collisions"]
     xy = log.robot_xy_m
     moving = bool(xy.size and np.hypot(*(xy[-1] - xy[-min(len(xy), SETTLED_WINDOW_STEPS)])) > SETTLED_MOVE_M)
