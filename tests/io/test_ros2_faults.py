@@ -3,7 +3,6 @@
 import json
 import logging
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -13,6 +12,8 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip install attendant[ros2])")
+
+from dds_domain import free_domain
 
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
@@ -36,7 +37,7 @@ def test_the_simulator_stopping_mid_run_stops_the_robot(
     monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     cmd = [sys.executable, "-m", "attendant.cli", "ros2", "sim", "scenario1", "--duration", "1.0"]
     cmd += ["--domain-id", str(domain), "--wait-for-subscribers", "20", "--json"]
     env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
@@ -75,7 +76,7 @@ def test_the_simulator_stopping_mid_run_stops_the_robot(
 
 def test_the_attendant_node_stops_on_a_signal_even_with_sigint_ignored(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     base = Node(NodeConfig("base", domain))
     cmds: list[Twist2D] = []
     sub = base.subscribe("cmd_vel", msgs.Twist, lambda m: cmds.append(cv.twist_from_ros(m)))

@@ -9,7 +9,6 @@ import io
 import json
 import math
 import os
-import random
 import subprocess
 import sys
 import time
@@ -20,6 +19,7 @@ import pytest
 
 pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip install attendant[ros2])")
 
+from dds_domain import free_domain
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
@@ -60,7 +60,7 @@ class _FullAfter(io.BytesIO):
 
 
 def test_two_process_loop_matches_in_process_and_records(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
     sim_rec = tmp_path / "sim"

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from dds_domain import free_domain
 
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2.names import dds_topic_name, parse_remaps, remap, ros_type_name
@@ -180,8 +181,6 @@ def test_bad_messages_raise_value_errors(families) -> None:
 
 def test_bytes_received_over_dds_are_rosbags_cdr(families, monkeypatch: pytest.MonkeyPatch) -> None:
     """What a Cyclone reader receives is rosbags' CDR, zero-padded to a multiple of 4 bytes (as DDS sends it)."""
-    import os
-    import random
     import time
     from pathlib import Path
 
@@ -195,7 +194,7 @@ def test_bytes_received_over_dds_are_rosbags_cdr(families, monkeypatch: pytest.M
     monkeypatch.setenv("CYCLONEDDS_URI", config.as_uri())
     store = get_typestore(Stores.ROS2_HUMBLE)
     idl, rb = families
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     with Node(NodeConfig("tx", domain)) as tx, Node(NodeConfig("rx", domain)) as rx:
         pairs = []
         for i, (ros_type, build) in enumerate(CASES):

@@ -5,8 +5,6 @@ the same machine do not hear each other.
 """
 
 import logging
-import os
-import random
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +17,7 @@ pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip insta
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
 from cyclonedds.idl.types import int32
+from dds_domain import free_domain
 
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
@@ -38,7 +37,7 @@ def loopback(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def _domain() -> int:
-    return random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    return free_domain()
 
 
 def _spin_until(nodes, condition, timeout_s: float = 5.0) -> bool:

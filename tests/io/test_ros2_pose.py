@@ -2,8 +2,6 @@
 
 import logging
 import math
-import os
-import random
 import time
 from pathlib import Path
 
@@ -11,6 +9,8 @@ import numpy as np
 import pytest
 
 pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip install attendant[ros2])")
+
+from dds_domain import free_domain
 
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
@@ -29,7 +29,7 @@ def test_initial_pose_and_initialpose_move_the_estimate_published_with_map_to_od
     monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     scenario = load_scenario(resolve_scenario("scenario1"))
     env = SimEnv(scenario)
     obs = env.reset(2)

@@ -7,6 +7,8 @@ import pytest
 
 pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip install attendant[ros2])")
 
+from dds_domain import free_domain
+
 from attendant.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,6 +38,7 @@ def test_sitting_trial_over_dds_has_the_in_process_outcome(
     scenario = tmp_path / "short.yaml"
     scenario.write_text(SHORT_SCENARIO.format(map=ROOT / "src/attendant/world/data/corridor.yaml"))
     args = ["bench", "ros2", "--trial", "--lockstep", "--scenario", str(scenario), "--after-seated", "2.5", "--json"]
+    args += ["--domain-id", str(free_domain())]  # not a domain another test worker is on
     assert main(args) == 0
     result = json.loads(capsys.readouterr().out)
     trial = result["trial"]
@@ -49,3 +52,8 @@ def test_sitting_trial_over_dds_has_the_in_process_outcome(
     node = result["attendant_node"]  # the node's summary, printed when the bench stopped it with SIGTERM
     assert node is not None and node["stack_errors"] == 0 and node["frames"] >= result["steps"] - 2
     assert result["frames_answered"] >= result["steps"] - 2 and result["stale_command_steps"] <= 2
+
+
+def test_bench_ros2_refuses_a_domain_out_of_range(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "ros2", "--domain-id", "300", "--json"]) == 2
+    assert "--domain-id must be in 0-232, got 300" in capsys.readouterr().err

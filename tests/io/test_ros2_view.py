@@ -1,7 +1,5 @@
 """The Rerun live view logs what it hears on DDS (needs the viz extra)."""
 
-import os
-import random
 import time
 from pathlib import Path
 
@@ -10,6 +8,8 @@ import pytest
 
 pytest.importorskip("cyclonedds", reason="cyclonedds is not installed (pip install attendant[ros2])")
 pytest.importorskip("rerun", reason="rerun-sdk is not installed (pip install attendant[viz])")
+
+from dds_domain import free_domain
 
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
@@ -24,7 +24,7 @@ CONFIG = Path(__file__).resolve().parents[2] / "config" / "cyclonedds-loopback.x
 
 def test_live_view_logs_map_robot_scans_people_goal_and_state(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("CYCLONEDDS_URI", CONFIG.as_uri())
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 230)
+    domain = free_domain()
     rrd = tmp_path / "view.rrd"
     view = LiveView(NodeConfig("view", domain), open_stream(rrd, spawn=False), ("scan/front",))
     tx = Node(NodeConfig("tx", domain))

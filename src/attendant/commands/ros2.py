@@ -465,6 +465,12 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--after-seated", type=float, default=None, metavar="S", help="with --trial: seconds after the target sat"
     )
+    parser.add_argument(
+        "--domain-id",
+        type=int,
+        default=None,
+        help="DDS domain of the two processes, 0-232 (default: a random one in 100-199, away from a robot's)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
@@ -533,7 +539,11 @@ def _run_bench(args: argparse.Namespace) -> int:
 
         sim_config = sim_config_for(trial_cfg.attendant)
     duration = args.duration if args.duration is not None else (scenario.duration_s if args.trial else 10.0)
-    domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 200)
+    domain = args.domain_id
+    if domain is None:
+        domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 200)
+    elif not 0 <= domain <= 232:
+        raise AttendantError(f"--domain-id must be in 0-232, got {domain}")
     env = {**os.environ, "CYCLONEDDS_URI": os.environ.get("CYCLONEDDS_URI") or LOOPBACK_CONFIG}
     os.environ["CYCLONEDDS_URI"] = env["CYCLONEDDS_URI"]
     run_cmd = [sys.executable, "-m", "attendant.cli", "ros2", "run", "--stack", stack, "--domain-id", str(domain)]
