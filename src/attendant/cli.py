@@ -34,26 +34,24 @@ class Command:
     run: Callable[[argparse.Namespace], int]
 
 
-def seed(text: str) -> int:
-    """An ``argparse`` type for seeds: a non-negative integer (numpy's generators take no other)."""
+def _int_at_least(text: str, minimum: int, kind: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+        raise argparse.ArgumentTypeError(f"expected a {kind} integer, got {text}") from None
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"expected a {kind} integer, got {value}")
     return value
+
+
+def seed(text: str) -> int:
+    """An ``argparse`` type for seeds: a non-negative integer (numpy's generators take no other)."""
+    return _int_at_least(text, 0, "non-negative")
 
 
 def positive_int(text: str) -> int:
     """An ``argparse`` type for counts such as ``--jobs``: an integer of at least 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
+    return _int_at_least(text, 1, "positive")
 
 
 def emit(result: Mapping[str, Any], as_json: bool) -> None:

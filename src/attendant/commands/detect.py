@@ -194,15 +194,15 @@ def _run_eval_csv(args: argparse.Namespace) -> int:
         raise AttendantError(f"--radius must be a positive number of metres, got {args.radius}")
     detections = read_detections_csv(args.csv)
     frames = []
-    matched: set[int] = set()
+    labelled_stamps: set[int] = set()
     for labelled in read_labelled_scans(args.bag, args.scan_topic, args.label_topic):
         if not labelled.labelled:
             continue  # only labelled scans are scored (a label listing no legs counts)
         frames.append((detections.get(labelled.stamp_ns, []), labelled.labels_xy_m))
-        matched.add(labelled.stamp_ns)
+        labelled_stamps.add(labelled.stamp_ns)
     if not frames:
         raise AttendantError(f"{args.bag}: no scan on {args.scan_topic} has labels on {args.label_topic}")
-    if detections and not matched & detections.keys():
+    if detections and not labelled_stamps & detections.keys():
         raise AttendantError(
             f"{args.csv}: no stamp_ns matches a labelled scan of {args.bag} on {args.scan_topic} "
             "(is it the CSV of this bag and topic?)"
