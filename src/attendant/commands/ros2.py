@@ -518,7 +518,7 @@ def _run_bench(args: argparse.Namespace) -> int:
     from attendant.io.ros2 import conversions as cv
     from attendant.io.ros2 import msgs
     from attendant.io.ros2.closed_loop import TruthLog, WireLog, compare, in_process_figures, wire_outcome
-    from attendant.io.ros2.node import LOOPBACK_CONFIG, NodeConfig
+    from attendant.io.ros2.node import LOOPBACK_CONFIG, MAX_DOMAIN_ID, NodeConfig
     from attendant.io.ros2.sim_node import SimNode, SimNodeConfig
     from attendant.io.ros2.stack import DEFAULT_STACK, load_stack_factory
 
@@ -542,8 +542,8 @@ def _run_bench(args: argparse.Namespace) -> int:
     domain = args.domain_id
     if domain is None:
         domain = random.Random(os.getpid() ^ time.time_ns()).randrange(100, 200)
-    elif not 0 <= domain <= 232:
-        raise AttendantError(f"--domain-id must be in 0-232, got {domain}")
+    elif not 0 <= domain <= MAX_DOMAIN_ID:
+        raise AttendantError(f"--domain-id must be in 0-{MAX_DOMAIN_ID}, got {domain}")
     env = {**os.environ, "CYCLONEDDS_URI": os.environ.get("CYCLONEDDS_URI") or LOOPBACK_CONFIG}
     os.environ["CYCLONEDDS_URI"] = env["CYCLONEDDS_URI"]
     run_cmd = [sys.executable, "-m", "attendant.cli", "ros2", "run", "--stack", stack, "--domain-id", str(domain)]

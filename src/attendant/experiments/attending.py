@@ -123,13 +123,17 @@ def table_ii(results: Sequence[TrialResult]) -> dict[str, dict[str, dict[str, An
     return out
 
 
+def _finite(values: Sequence[float]) -> list[float]:
+    return [v for v in values if v is not None and math.isfinite(v)]
+
+
 def _median(values: Sequence[float]) -> float | None:
-    finite = [v for v in values if v is not None and math.isfinite(v)]
+    finite = _finite(values)
     return float(np.median(finite)) if finite else None
 
 
 def _max(values: Sequence[float]) -> float | None:
-    finite = [v for v in values if v is not None and math.isfinite(v)]
+    finite = _finite(values)
     return float(max(finite)) if finite else None
 
 
