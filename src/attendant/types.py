@@ -87,6 +87,8 @@ class LaserScan:
     ``nan``, ``inf``, ``-inf``, ``0`` or outside ``[range_min_m, range_max_m]``: all mean
     "no valid echo" (see :meth:`valid_mask`). ``mount`` is the scanner's pose in the
     robot base frame and ``height_m`` its height above the floor, when known.
+    ``angle_max_rad`` is the last beam's angle as the scanner reports it (ROS's
+    ``angle_max``), when known: the sensor-health monitor checks the beam count against it.
     """
 
     stamp_s: float
@@ -98,6 +100,7 @@ class LaserScan:
     ranges_m: FloatArray
     mount: Pose2D | None = None
     height_m: float | None = None
+    angle_max_rad: float | None = None
 
     @property
     def num_beams(self) -> int:

@@ -68,10 +68,13 @@ def test_the_simulator_stopping_mid_run_stops_the_robot(
     assert json.loads(out)["steps"] == 40 and node.summary.frames >= 35
     moving = [c for _, c in cmds if c.vx_mps > 0]
     assert len(moving) >= 35  # the robot was driving
-    last_t, last = cmds[-1]
-    assert last == Twist2D() and last_t - gone < 0.3 + 0.2  # stopped within the input timeout (and a spin)
-    assert "stopping the robot: no scans for 0.3 s" in caplog.text
-    assert node.summary.stop_commands == 1
+    last_scan = max(node._heard_s.values())  # wall time the last scan arrived
+    first_stop = min(t for t, c in cmds if t > last_scan and c == Twist2D())
+    assert first_stop - last_scan < 0.15  # the target over DDS: stopped within 150 ms of wall time
+    assert all(c == Twist2D() for t, c in cmds if t > first_stop)
+    # and zero goes on at the control rate while the silence lasts (1 s: about 36 of them)
+    assert sum(1 for t, _ in cmds if t > first_stop) >= 25
+    assert caplog.text.count("stopping the robot: no scans for 100 ms") == 1
 
 
 def test_the_attendant_node_stops_on_a_signal_even_with_sigint_ignored(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -4,6 +4,7 @@ Every test uses its own random DDS domain and the loopback configuration, so run
 the same machine do not hear each other.
 """
 
+import itertools
 import logging
 import time
 from dataclasses import dataclass
@@ -139,7 +140,7 @@ def test_attendant_node_runs_the_stack_and_stops_safely(caplog: pytest.LogCaptur
     cmds: list[Twist2D] = []
     states: list[str] = []
     goals: list[Pose2D] = []
-    with caplog.at_level(logging.WARNING):
+    with caplog.at_level(logging.INFO):
         node = AttendantNode(NodeConfig("attendant", domain), factory, config=config)
         robot = Node(NodeConfig("robot", domain))
         robot.subscribe("cmd_vel", msgs.Twist, lambda m: cmds.append(cv.twist_from_ros(m)))
@@ -162,7 +163,7 @@ def test_attendant_node_runs_the_stack_and_stops_safely(caplog: pytest.LogCaptur
 
         def frame(k: int) -> None:
             t = 10.0 + 0.025 * k
-            odom.publish(cv.odometry_to_ros(Odometry(t, Pose2D(0.1 * k, 0.0, 0.0)), family))
+            odom.publish(cv.odometry_to_ros(Odometry(t, Pose2D(0.02 * k, 0.0, 0.0)), family))  # 0.8 m/s
             for name, pub in pubs.items():
                 scan = LaserScan(t, name[-1], -1.0, 0.01, 0.1, 30.0, np.full(201, 2.0))
                 pub.publish(cv.laser_scan_to_ros(scan, family))
@@ -190,16 +191,17 @@ def test_attendant_node_runs_the_stack_and_stops_safely(caplog: pytest.LogCaptur
             run(0.03)
         run(0.1)
         assert [c[0] for c in stack.calls] == [2] * 5
-        assert [round(c[1], 6) for c in stack.calls] == [0.1, 0.2, 0.3, 0.4, 0.5]
+        assert [round(c[1], 6) for c in stack.calls] == [0.02, 0.04, 0.06, 0.08, 0.1]
         assert Twist2D(0.2, 0.0, 0.0) in cmds and states[-1] == "walking" and goals[-1].x_m == 2.0
         assert node.summary.frames == 5 and len(node.summary.latencies_ms) == 5
         # One scanner goes quiet: after the frame window the other scanner's scans still make frames.
         cmds.clear()
         t = 10.0 + 0.025 * 6
-        odom.publish(cv.odometry_to_ros(Odometry(t, Pose2D(0.6, 0.0, 0.0)), family))
+        odom.publish(cv.odometry_to_ros(Odometry(t, Pose2D(0.12, 0.0, 0.0)), family))
         pubs["scan/a"].publish(cv.laser_scan_to_ros(LaserScan(t, "a", -1.0, 0.01, 0.1, 30.0, np.ones(201)), family))
         run(0.15)
-        assert stack.calls[-1][0] == 1 and cmds[-1] == Twist2D(0.1, 0.0, 0.0)
+        assert stack.calls[-1][0] == 1 and cmds[0] == Twist2D(0.1, 0.0, 0.0)
+        assert cmds[-1] == Twist2D()  # and 0.1 s later the silence stops the robot
         # The stack fails: the robot is stopped and the node keeps running.
         stack.fail = True
         cmds.clear()
@@ -207,12 +209,16 @@ def test_attendant_node_runs_the_stack_and_stops_safely(caplog: pytest.LogCaptur
         run(0.15)
         assert cmds and cmds[-1] == Twist2D() and node.summary.stack_errors == 1
         assert "the stack failed" in caplog.text
-        # Sensors go silent: the node stops the robot once.
+        # Sensors go silent: the node commands zero at the control rate as long as the silence
+        # lasts (not one stop that a lost sample would leave the last command standing), and
+        # says so once.
         stack.fail = False
         cmds.clear()
         run(0.5)
-        assert cmds == [Twist2D()]
-        assert "no scans for 0.3 s" in caplog.text
+        assert len(cmds) >= 8 and all(c == Twist2D() for c in cmds)
+        node_log = [r.getMessage() for r in caplog.records if r.name == "attendant.ros2.attendant"]
+        assert "stopping the robot: no scans for 100 ms" in node_log
+        assert all(a != b for a, b in itertools.pairwise(node_log))  # one line per fault change
         node.close()
         robot.close()
 
@@ -291,7 +297,10 @@ def test_a_scan_after_its_frame_ran_joins_the_next_frame_instead_of_answering_it
         node.close()
         robot.close()
     assert [(n, t) for n, _, t in stack.calls] == [(2, 1.0), (1, 1.025), (2, 1.05)]
-    assert answers == [1_000_000_000, 1_025_000_000, 1_050_000_000]
+    # every frame answered once by the stack; between frames (0.1 s of silence each) the
+    # node repeats zero velocity, stamped with the last frame it ran
+    frames = [1_000_000_000, 1_025_000_000, 1_050_000_000]
+    assert sorted(set(answers)) == frames and answers[0] == frames[0] and answers == sorted(answers)
     assert node.summary.late_scans == 1 and node.summary.partial_frames == 1
 
 

@@ -157,7 +157,21 @@ def test_features_from_a_track() -> None:
     bearing = state_features(0.0, track, [seat], FeatureConfig(OrientationKind.BEARING))
     assert bearing.seat_angle_rad == pytest.approx(0.0)
     assert facing.seat_id == "chair1" and facing.valid
-    assert not state_features(0.0, track, [], FeatureConfig()).valid
+    no_seat = state_features(0.0, track, [], FeatureConfig())
+    assert no_seat.valid and no_seat.seat_id is None
+    assert no_seat.seat_distance_m == FeatureConfig().max_distance_m and no_seat.seat_angle_rad == pytest.approx(math.pi / 2)
+
+
+def test_without_seats_a_walker_is_followed_and_a_stop_is_standing_never_sitting() -> None:
+    machine = StateMachine(MODEL, StateMachineConfig())
+    config = FeatureConfig()
+    for i in range(400):  # 4 s walking at 1.2 m/s, then 6 s standing still
+        t = i * DT_S
+        v = 1.2 if t < 4.0 else 0.0
+        track = Track(1, t, "map", min(t, 4.0) * 1.2, 0.0, v, 0.0, 0.0, np.eye(5))
+        machine.update(t, track, [])
+    assert [tr.to_state for tr in machine.transitions] == [HumanState.WALKING, HumanState.STANDING]
+    assert machine.transitions[0].stamp_s < 0.1 and config.max_distance_m > 0
 
 
 def test_shipped_model_drives_the_state_machine() -> None:

@@ -50,11 +50,13 @@ def test_stale_or_corrupt_scans_stop_the_robot_without_raising() -> None:
     assert stale.cmd == Twist2D(0.0, 0.0, 0.0)
     assert "old" in stale.stopped_by
     broken = tuple(dataclasses.replace(s, ranges_m=np.full(s.num_beams, np.nan)) for s in obs.scans)
-    report = att.cycle(broken, obs.odometry, obs.stamp_s + 0.55)
-    assert math.isfinite(report.cmd.vx_mps) and math.isfinite(report.cmd.vy_mps)
+    odom = dataclasses.replace(obs.odometry, stamp_s=obs.stamp_s + 0.55)
+    report = att.cycle(broken, odom, obs.stamp_s + 0.55)
+    assert report.cmd == Twist2D() and "blind: 0% valid beams" in report.stopped_by
     short = tuple(dataclasses.replace(s, ranges_m=s.ranges_m[:10]) for s in obs.scans)
-    report = att.cycle(short, obs.odometry, obs.stamp_s + 0.575)
-    assert math.isfinite(report.cmd.wz_radps)
+    odom = dataclasses.replace(obs.odometry, stamp_s=obs.stamp_s + 0.575)
+    report = att.cycle(short, odom, obs.stamp_s + 0.575)
+    assert report.cmd == Twist2D() and "has 10 beams" in report.stopped_by
     assert att.cycle((), obs.odometry, obs.stamp_s + 0.6).stopped_by == "no scan"
 
 

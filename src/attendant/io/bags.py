@@ -219,6 +219,7 @@ def scan_from_ros(msg: Any) -> LaserScan:
         range_min_m=float(msg.range_min),
         range_max_m=float(msg.range_max),
         ranges_m=np.asarray(msg.ranges, dtype=np.float64).reshape(-1),
+        angle_max_rad=float(msg.angle_max),
     )
 
 

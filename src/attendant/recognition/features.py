@@ -130,7 +130,8 @@ def features_from_arrays(
         xy_m: positions in the map frame, shape ``(N, 2)`` (m).
         velocity_mps: velocities, shape ``(N, 2)`` (m/s).
         yaw_rad: body yaws, shape ``(N,)`` (rad).
-        seats: the registered seats (none: every feature is NaN).
+        seats: the registered seats (none: the distance is ``max_distance_m`` and the angle
+            ``pi / 2``, so that walking and standing are still recognised; no sitting is).
         config: clipping and the orientation kind.
 
     Returns:
@@ -144,6 +145,10 @@ def features_from_arrays(
     nearest = np.full(n, -1, dtype=np.int64)
     out[:, 0] = np.minimum(np.hypot(vel[:, 0], vel[:, 1]), config.max_speed_mps)
     if not seats:
+        # no seat anywhere: as far from one as the features go, and neither facing nor turned away
+        finite = np.all(np.isfinite(xy), axis=1)
+        out[finite, 1] = config.max_distance_m
+        out[finite, 2] = math.pi / 2
         return out, nearest
     fronts, facing = seat_geometry(seats)
     delta = fronts[None, :, :] - xy[:, None, :]  # (N, S, 2) person -> seat

@@ -2,7 +2,7 @@
 
 ::
 
-    scans, odometry --> watchdog --> localisation (MCL) --> robot pose (map)
+    scans, odometry --> sensor health --> localisation (MCL) --> robot pose (map)
                                  --> perception (legs, torso) --> tracking (UKF) + target lock
                                  --> recognition (features -> HCRF -> state machine)
                                  --> behaviour (action table: wait / follow / waiting position)
@@ -13,7 +13,7 @@
 Perception to behaviour run every ``decide_period_s`` (10 Hz); localisation, the controller
 and the safety layer every frame. The components are given to the constructor;
 :mod:`attendant.system.build` wires the defaults. No component sees ground truth. Safety: a
-stale or missing sensor (watchdog), a lost target or a localisation fault command zero
+stale, missing or implausible sensor (:mod:`attendant.system.watchdog`), a lost target or a localisation fault command zero
 velocity; a failed replan keeps the robot on its last clear plan (or stops it if there is
 none); the controller stops for anything in the path the plan did not expect; and every
 command passes :mod:`attendant.system.safety`. ``cycle`` never raises on sensor faults: a
@@ -22,6 +22,7 @@ bad frame is a stop, reported in the output.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -44,7 +45,7 @@ from attendant.recognition.state_machine import StateMachine
 from attendant.system.config import AttendantConfig
 from attendant.system.safety import SeatedTimer, limit_closing_speed, limit_speed_to_points, retreat_velocity
 from attendant.system.scan_points import far_from, scan_points_map
-from attendant.system.watchdog import check_inputs
+from attendant.system.watchdog import Reaction, SensorHealth
 from attendant.tracking.lock import TargetLock
 from attendant.tracking.tracker import PeopleTracker
 from attendant.types import (
@@ -216,6 +217,7 @@ class Attendant:
         self._away_memo: dict[bytes, FloatArray] = {}
         self._seated = SeatedTimer(config.separation)
         self._arrived_at: Pose2D | None = None
+        self.health = SensorHealth(config.watchdog)
 
     @property
     def state(self) -> HumanState:
@@ -232,10 +234,17 @@ class Attendant:
         Perception, tracking, recognition and behaviour run every ``decide_period_s``;
         localisation, the safety checks and the controller run every frame.
         """
-        verdict = check_inputs(scans, odometry, stamp_s, self.config.watchdog)
-        if not verdict.ok or odometry is None or stamp_s < self._last_stamp_s:
-            reason = verdict.reason if not verdict.ok else "frame out of time order"
-            return self._stopped(stamp_s, reason)
+        verdict = self.health.check(scans, odometry, stamp_s)
+        if not verdict.ok or odometry is None:
+            return self._stopped(stamp_s, verdict.reason or "no odometry")
+        report = self._cycle(scans, odometry, stamp_s)
+        if verdict.reaction is Reaction.SLOW:
+            report = _slowed(report, self.config.watchdog.slow_speed_mps, verdict.reason)
+            self._last_cmd = report.cmd
+        return report
+
+    def _cycle(self, scans: Sequence[LaserScan], odometry: Odometry, stamp_s: float) -> CycleReport:
+        """One frame whose inputs passed the sensor-health monitor."""
         dt_s = stamp_s - self._last_stamp_s if math.isfinite(self._last_stamp_s) else 0.025
         self._last_stamp_s = stamp_s
         self._filter_velocity(odometry, dt_s)
@@ -626,6 +635,17 @@ class Attendant:
             kept = pts[far_from(pts, np.ascontiguousarray(people_xy_m), self.config.person_points_radius_m)]
             self._away_memo[key] = kept
         return kept
+
+
+def _slowed(report: CycleReport, max_speed_mps: float, reason: str) -> CycleReport:
+    """``report`` with its command's speed capped at ``max_speed_mps`` (a degraded sensor)."""
+    cmd = report.cmd
+    speed = math.hypot(cmd.vx_mps, cmd.vy_mps)
+    if speed <= max_speed_mps:
+        return report
+    k = max_speed_mps / speed
+    slowed = Twist2D(cmd.vx_mps * k, cmd.vy_mps * k, cmd.wz_radps)
+    return dataclasses.replace(report, cmd=slowed, stopped_by=report.stopped_by or reason)
 
 
 def _inside_grown(seat: Seat, xy: FloatArray, margin_m: float) -> bool:

@@ -27,9 +27,19 @@ a scanner not heard yet, for that long after the first scan of any) has sent a s
 odometry as new as the newest scan has arrived, or ``frame_window_s`` after the first
 scan of the frame arrived (the stack then gets the newest odometry there is). A scan
 that arrives after its frame ran waits for the next frame rather than answering that
-frame a second time. The node then calls the :class:`~attendant.io.ros2.stack.Stack` and publishes
-its outputs (``cmd_vel`` first). Without fresh scans or odometry for ``input_timeout_s``, without a map,
-or when the stack fails, the node commands zero velocity (and says why in the log).
+frame a second time. The node then judges the frame with the sensor-health monitor
+(:class:`~attendant.system.watchdog.SensorHealth`, on the stamps: stale, blinded or
+implausible scans, stale, frozen, jumping or non-finite odometry, time going back or far
+ahead), calls the :class:`~attendant.io.ros2.stack.Stack` and publishes its outputs
+(``cmd_vel`` first). Whenever the stack cannot run a frame (a fault on the stamps, no map,
+no odometry, the stack failed) the node answers the frame with zero velocity; and while no
+scan or no odometry has arrived for ``stale_after_s`` of wall time it publishes zero
+velocity every ``stop_period_s``, for as long as the silence lasts, so that no command is
+left standing on the base. Each fault is logged once, when it begins.
+
+Time going back on the scans restarts the stack (and localisation at the initial pose)
+only when the odometry went back with them (the simulator or the robot restarted);
+otherwise the monitor keeps the robot stopped until time is past the last frame again.
 
 The pose estimate, ``robot_pose`` and ``tf`` come from a stack that is
 :class:`~attendant.io.ros2.stack.Localizing` (the default attendant is, through
@@ -41,7 +51,6 @@ from __future__ import annotations
 
 import logging
 import math
-import statistics
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -57,6 +66,8 @@ from attendant.io.ros2.attendant_stack import node_stack
 from attendant.io.ros2.node import Node, NodeConfig
 from attendant.io.ros2.qos import QosProfile
 from attendant.io.ros2.stack import Localizing, Stack, StackFactory, StackOutput
+from attendant.rolling import RollingStats
+from attendant.system.watchdog import HealthVerdict, Reaction, SensorHealth, WatchdogConfig
 from attendant.types import LaserScan, Odometry, Pose2D, Twist2D
 from attendant.validation import require_positive
 from attendant.world.furniture import Seat
@@ -77,8 +88,12 @@ class AttendantNodeConfig:
         frame_window_s: longest wait (wall s) for the other scanners once one scan of a
             frame is in; a scan of a frame that already ran (stamped no later than it, and
             within ``input_timeout_s``; ``late_scans``) joins the next frame instead of starting one.
-        input_timeout_s: scans or odometry older than this (wall s) stop the robot; a
-            scanner silent this long is left out of frames.
+        input_timeout_s: a scanner silent this long (wall s) is left out of frames; a scan
+            this much older than the last frame means time went back.
+        stale_after_s: no scan, or no odometry, for this long (wall s) stops the robot: zero
+            velocity every ``stop_period_s`` until inputs come back.
+        stop_period_s: how often (wall s) the zero command is repeated while inputs are silent.
+        health: the sensor-health limits the node judges each frame by (on the stamps).
         max_beams: scans with more beams are rejected as oversized.
         initial_pose: where the robot starts in the map (None: the stack localises globally
             until an ``initialpose`` message arrives).
@@ -103,12 +118,15 @@ class AttendantNodeConfig:
     publish_tf: bool = True
     frame_window_s: float = 0.05
     input_timeout_s: float = 0.5
+    stale_after_s: float = 0.1
+    stop_period_s: float = 0.025
     max_beams: int = 10_000
+    health: WatchdogConfig = field(default_factory=WatchdogConfig)
 
     def __post_init__(self) -> None:
         if not self.scan_topics or len(set(self.scan_topics)) != len(self.scan_topics):
             raise ValueError(f"scan_topics must be unique and non-empty, got {self.scan_topics}")
-        require_positive(self, "frame_window_s", "input_timeout_s")
+        require_positive(self, "frame_window_s", "input_timeout_s", "stale_after_s", "stop_period_s")
         if self.max_beams < 1:
             raise ValueError(f"max_beams must be >= 1, got {self.max_beams}")
         p = self.initial_pose
@@ -125,9 +143,11 @@ class AttendantRunSummary:
     running it (waiting for the other scans and the odometry); ``stack_ms`` the stack's
     step; ``cmd_ms`` building ``cmd_vel``; ``cmd_write_ms`` the DDS write call, which on a
     busy host often returns only after the woken receiver ran (the command is there
-    before the call returns); ``outputs_ms`` the other outputs after it.
-    ``inputs``: per input topic, the mean take-and-deserialise and callback (conversion to
-    the package's types) time per sample.
+    before the call returns); ``outputs_ms`` the other outputs after it. Each is a
+    :class:`~attendant.rolling.RollingStats`: memory stays fixed in long runs, medians are
+    over the last 4096 frames. ``inputs``: per input topic, the mean take-and-deserialise
+    and callback (conversion to the package's types) time per sample. ``faults``: how
+    often each kind of input fault began.
     """
 
     frames: int = 0
@@ -135,26 +155,30 @@ class AttendantRunSummary:
     late_scans: int = 0
     stop_commands: int = 0
     stack_errors: int = 0
-    latencies_ms: list[float] = field(default_factory=list)
-    gather_ms: list[float] = field(default_factory=list)
-    stack_ms: list[float] = field(default_factory=list)
-    cmd_ms: list[float] = field(default_factory=list)
-    cmd_write_ms: list[float] = field(default_factory=list)
-    outputs_ms: list[float] = field(default_factory=list)
+    latencies_ms: RollingStats = field(default_factory=RollingStats)
+    gather_ms: RollingStats = field(default_factory=RollingStats)
+    stack_ms: RollingStats = field(default_factory=RollingStats)
+    cmd_ms: RollingStats = field(default_factory=RollingStats)
+    cmd_write_ms: RollingStats = field(default_factory=RollingStats)
+    outputs_ms: RollingStats = field(default_factory=RollingStats)
     inputs: dict[str, dict[str, float | None]] = field(default_factory=dict)
+    faults: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready figures (medians in ms)."""
 
-        def median(values: list[float]) -> float | None:
-            return round(statistics.median(values), 3) if values else None
+        def median(values: RollingStats) -> float | None:
+            m = values.median()
+            return round(m, 3) if m is not None else None
 
+        mean = self.stack_ms.mean
         return {
             "frames": self.frames,
             "partial_frames": self.partial_frames,
             "late_scans": self.late_scans,
             "stop_commands": self.stop_commands,
             "stack_errors": self.stack_errors,
+            "faults": dict(self.faults),
             "scan_to_cmd_in_node_median_ms": median(self.latencies_ms),
             "profile_median_ms": {
                 "gather_scans": median(self.gather_ms),
@@ -163,7 +187,7 @@ class AttendantRunSummary:
                 "write_cmd": median(self.cmd_write_ms),
                 "publish_other_outputs": median(self.outputs_ms),
             },
-            "stack_mean_ms": round(statistics.fmean(self.stack_ms), 3) if self.stack_ms else None,
+            "stack_mean_ms": round(mean, 3) if mean is not None else None,
             "inputs": self.inputs,
         }
 
@@ -172,6 +196,7 @@ class AttendantRunSummary:
 class _Pending:
     scan: LaserScan
     received_s: float
+    waiting_since_s: float
 
 
 class AttendantNode:
@@ -199,11 +224,13 @@ class AttendantNode:
         self._pending: dict[str, _Pending] = {}
         self._heard_s: dict[str, float] = {}
         self._odom: Odometry | None = None
+        self._odom_fault: str | None = None
         self._odom_s = -math.inf
         self._last_stamp_s = -math.inf
         self._stopped_for: str | None = None
-        self._idle_stopped = False
+        self._health = SensorHealth(self.config.health)
         self._first_scan_s: float | None = None
+        self._heard_stamp_s = -math.inf
         self._cmd_handed_s = -math.inf
         self._cmd_sent_s = -math.inf
         self._initial: tuple[Pose2D, float | None, float | None] | None = None
@@ -291,7 +318,13 @@ class AttendantNode:
                 self._mounts[tf.child_frame.strip("/")] = (tf.pose, tf.z_m)
 
     def _on_odom(self, msg: msgs.Odometry) -> None:
-        self._odom = cv.odometry_from_ros(msg)
+        try:
+            odom = cv.odometry_from_ros(msg)
+        except ValueError as exc:
+            # a non-finite pose or twist: the odometry in hand is no longer the base's; stop now
+            self._odom_fault = f"odometry rejected: {exc}"
+            raise
+        self._odom, self._odom_fault = odom, None
         self._odom_s = time.monotonic()
         self._record(self.config.odom_topic, "nav_msgs/msg/Odometry", self._odom.stamp_s, msg, QosProfile.SENSOR_DATA)
 
@@ -304,29 +337,85 @@ class AttendantNode:
             scan = cv.laser_scan_from_ros(msg, mount[0], mount[1], self.config.max_beams)
             now = time.monotonic()
             self._heard_s[topic] = now
+            if math.isfinite(scan.stamp_s):
+                self._heard_stamp_s = scan.stamp_s  # the stamp of the scan heard last
             if self._first_scan_s is None:
                 self._first_scan_s = now
             self._record(topic, "sensor_msgs/msg/LaserScan", scan.stamp_s, msg, QosProfile.SENSOR_DATA)
             if not self._is_fresh(scan):
                 self.summary.late_scans += 1
-            self._pending[topic] = _Pending(scan, now)
+            # A newer scan of the same scanner replaces the pending one but keeps the time the
+            # frame began waiting: a frame that never completes (odometry behind) still runs
+            # after ``frame_window_s``, instead of waiting as long as scans keep coming.
+            earlier = self._pending.get(topic)
+            waiting_since = earlier.waiting_since_s if earlier is not None and self._is_fresh(earlier.scan) else now
+            self._pending[topic] = _Pending(scan, now, waiting_since)
 
         return on_scan
 
     # --- the frame loop ----------------------------------------------------------------
 
-    def _stop(self, reason: str, stamp_s: float) -> None:
+    def _stop(self, reason: str, stamp_s: float, kind: str | None = None, logged: bool = False) -> None:
+        """Command zero velocity; log ``reason`` when the fault (``kind``, default the reason) begins.
+
+        ``logged``: the sensor-health monitor has already said it.
+        """
         self._publish_cmd(Twist2D(), stamp_s)
         self.summary.stop_commands += 1
-        if self._stopped_for != reason:
-            LOG.warning("stopping the robot: %s", reason)
-            self._stopped_for = reason
+        key = kind or reason
+        if self._stopped_for != key:
+            if not logged:
+                LOG.warning("stopping the robot: %s", reason)
+            self._stopped_for = key
+            self.summary.faults[key] = self.summary.faults.get(key, 0) + 1
 
     def _publish_cmd(self, cmd: Twist2D, stamp_s: float) -> None:
-        ns = round(stamp_s * 1e9) if math.isfinite(stamp_s) else 0
+        ns = round(stamp_s * 1e9) if math.isfinite(stamp_s) and stamp_s >= 0 else 0
         msg = cv.twist_to_ros(cmd, self.family)
         self._cmd_handed_s = time.monotonic()
         self._cmd_pub.publish(msg, ns, source_ns=ns)
+
+    def _silence(self, now: float) -> HealthVerdict | None:
+        """A stop for inputs that fail between frames (None: scans and odometry are arriving and agree).
+
+        Scans or odometry silent for ``stale_after_s`` of wall time; odometry rejected (not
+        finite); odometry behind the newest scan heard by more than the monitor's
+        ``max_odom_age_s`` on the stamps (frozen odometry, or scans that jumped ahead), which
+        a frame waiting for the odometry would otherwise only find ``frame_window_s`` later.
+        """
+        if self._first_scan_s is None:
+            return None  # nothing heard yet: the robot was never commanded
+        limit = self.config.stale_after_s
+        newest = max(self._heard_s.values(), default=-math.inf)
+        if now - newest > limit:
+            return HealthVerdict(Reaction.STOP, f"no scans for {limit * 1000:.0f} ms", "no scans")
+        if self._odom_fault is not None:
+            return HealthVerdict(Reaction.STOP, self._odom_fault, "odometry rejected")
+        if now - self._odom_s > limit:
+            topic = self.node.resolve(self.config.odom_topic)
+            return HealthVerdict(Reaction.STOP, f"no odometry on /{topic} for {limit * 1000:.0f} ms", "odometry stale")
+        lag = self._heard_stamp_s - self._odom.stamp_s if self._odom is not None else 0.0
+        if lag > self.config.health.max_odom_age_s:
+            return HealthVerdict(Reaction.STOP, f"odometry is {lag * 1000:.0f} ms old", "odometry stale")
+        return None
+
+    def _silent_stop(self, silent: HealthVerdict, stamp_s: float) -> None:
+        self._health.report(silent, stamp_s)
+        self._stop(silent.reason, stamp_s, silent.fault, logged=True)
+
+    def watch(self, now: float | None = None) -> bool:
+        """The wall-clock check: while scans or odometry are silent, zero velocity every ``stop_period_s``.
+
+        Returns whether an input is silent.
+        """
+        now = time.monotonic() if now is None else now
+        silent = self._silence(now)
+        if silent is None:
+            return False
+        if now - self._cmd_handed_s >= self.config.stop_period_s:
+            stamp = self._last_stamp_s if math.isfinite(self._last_stamp_s) else self._heard_stamp_s
+            self._silent_stop(silent, stamp)
+        return True
 
     def _is_fresh(self, scan: LaserScan) -> bool:
         """Newer than the last frame run (or so much older that time went back: a restart).
@@ -342,7 +431,7 @@ class AttendantNode:
         fresh = [p for p in self._pending.values() if self._is_fresh(p.scan)]
         if not fresh:
             return False
-        first = min(p.received_s for p in fresh)
+        first = min(p.waiting_since_s for p in fresh)
         if now - first >= self.config.frame_window_s:
             return True
         timeout = self.config.input_timeout_s
@@ -353,14 +442,10 @@ class AttendantNode:
         return odom_caught_up and all(t in self._pending for t in live)
 
     def step_if_ready(self) -> bool:
-        """Run the stack if a frame is complete (or stop the robot on stale input); True if it ran."""
+        """Run the stack if a frame is complete (or answer it with a stop); True if the stack ran."""
         now = time.monotonic()
         c = self.config
         if not any(self._is_fresh(p.scan) for p in self._pending.values()):
-            newest = max(self._heard_s.values(), default=-math.inf)
-            if math.isfinite(newest) and now - newest > c.input_timeout_s and not self._idle_stopped:
-                self._stop(f"no scans for {c.input_timeout_s} s", self._last_stamp_s)
-                self._idle_stopped = True
             return False
         if not self._frame_ready(now):
             return False
@@ -369,18 +454,21 @@ class AttendantNode:
         if len(frame) < len(c.scan_topics):
             self.summary.partial_frames += 1
         scans = [p.scan for p in frame]
-        stamp = max(s.stamp_s for s in scans)
-        self._idle_stopped = False
-        if stamp < self._last_stamp_s and self._grid is not None:
-            LOG.warning("scan time went back from %.3f to %.3f s: restarting the stack", self._last_stamp_s, stamp)
-            self.set_map(self._grid)
-        self._last_stamp_s = stamp
+        stamp = max((s.stamp_s for s in scans if math.isfinite(s.stamp_s)), default=math.nan)
+        if stamp < self._last_stamp_s:
+            self._restart_if_clock_reset(stamp)
         if self._stack is None:
-            self._stop(f"no map on /{self.node.resolve(c.map_topic)} yet", stamp)
+            self._stop(f"no map on /{self.node.resolve(c.map_topic)} yet", stamp, "no map")
             return False
-        if self._odom is None or now - self._odom_s > c.input_timeout_s:
-            self._stop(f"no odometry on /{self.node.resolve(c.odom_topic)} for {c.input_timeout_s} s", stamp)
+        silent = self._silence(now)
+        if silent is not None:
+            self._silent_stop(silent, stamp)
             return False
+        verdict = self._health.check(scans, self._odom, stamp)
+        if not verdict.ok or self._odom is None:
+            self._stop(verdict.reason, stamp, verdict.fault, logged=True)
+            return False
+        self._last_stamp_s = max(self._last_stamp_s, stamp)
         odom = self._odom
         t_stack = time.monotonic()
         try:
@@ -395,14 +483,31 @@ class AttendantNode:
         self._publish(out, stamp, odom)
         s = self.summary
         s.frames += 1
-        s.latencies_ms.append((self._cmd_handed_s - max(p.received_s for p in frame)) * 1e3)
-        s.gather_ms.append((t_stack - min(p.received_s for p in frame)) * 1e3)
-        s.stack_ms.append((t_cmd - t_stack) * 1e3)
-        s.cmd_ms.append((self._cmd_handed_s - t_cmd) * 1e3)
-        s.cmd_write_ms.append((self._cmd_sent_s - self._cmd_handed_s) * 1e3)
-        s.outputs_ms.append((time.monotonic() - self._cmd_sent_s) * 1e3)
+        s.latencies_ms.add((self._cmd_handed_s - max(p.received_s for p in frame)) * 1e3)
+        s.gather_ms.add((t_stack - min(p.received_s for p in frame)) * 1e3)
+        s.stack_ms.add((t_cmd - t_stack) * 1e3)
+        s.cmd_ms.add((self._cmd_handed_s - t_cmd) * 1e3)
+        s.cmd_write_ms.add((self._cmd_sent_s - self._cmd_handed_s) * 1e3)
+        s.outputs_ms.add((time.monotonic() - self._cmd_sent_s) * 1e3)
         self._stopped_for = None
         return True
+
+    def _restart_if_clock_reset(self, stamp_s: float) -> None:
+        """Time went back on the scans: restart the stack if the odometry went back too.
+
+        A simulator or robot that restarted sends scans and odometry from a new, earlier
+        clock: the stack starts again, and localisation at the initial pose. Scans that went
+        back while the odometry did not are a clock fault: the monitor stops the robot.
+        """
+        odom = self._odom
+        if self._grid is None or odom is None or abs(odom.stamp_s - stamp_s) > self.config.input_timeout_s:
+            return
+        LOG.warning(
+            "scans and odometry went back from %.3f to %.3f s: restarting the stack", self._last_stamp_s, stamp_s
+        )
+        self.set_map(self._grid)
+        self._health = SensorHealth(self.config.health)
+        self._last_stamp_s = -math.inf
 
     def _publish(self, out: StackOutput, stamp_s: float, odom: Odometry) -> None:
         f, ns, c = self.family, round(stamp_s * 1e9), self.config
@@ -429,6 +534,7 @@ class AttendantNode:
         while True:
             self.node.spin_once(min(max(deadline - time.monotonic(), 0.0), self.config.frame_window_s / 5))
             self.step_if_ready()
+            self.watch()
             if time.monotonic() >= deadline:
                 return
 

@@ -302,6 +302,7 @@ def laser_scan_from_ros(
         ranges_m=np.asarray(msg.ranges, dtype=np.float64).reshape(n),
         mount=mount,
         height_m=height_m,
+        angle_max_rad=float(msg.angle_max) if math.isfinite(msg.angle_max) else None,
     )
 
 
