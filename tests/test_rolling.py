@@ -102,13 +102,14 @@ def test_the_simulator_node_keeps_fixed_memory_and_the_same_summary_keys(monkeyp
     assert summary.steps == steps == summary.scan_publish_ms.count
     assert list(sim.frames_sent_s) == [round(k * sim.env.dt_s * 1e9) for k in range(steps - 16, steps)]
     out = summary.as_dict()
-    assert list(out)[:10] == [
+    assert list(out)[:11] == [
         "steps",
         "sim_time_s",
         "wall_time_s",
         "commands_received",
         "stale_command_steps",
         "late_commands_dropped",
+        "repeated_commands_ignored",
         "frames_answered",
         "scan_to_cmd_latency_median_ms",
         "scan_to_cmd_latency_p95_ms",

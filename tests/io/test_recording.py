@@ -277,3 +277,23 @@ def test_run_recorder_names_topics_as_the_ros2_nodes_do(tmp_path: Path) -> None:
         "/target/state": 3,
     }
     assert states == ["sitting"] * 3
+
+
+def test_a_recorder_does_not_grow_in_memory_per_message(tmp_path: Path) -> None:
+    import tracemalloc
+
+    fam = cv.rosbags_family()
+    msgs = [_cdr(cv.odometry_to_ros(Odometry(0.025 * k, Pose2D(0.01 * k, 0.0, 0.0)), fam)) for k in range(64)]
+    with McapRecorder.open(tmp_path / "long") as rec:
+        tracemalloc.start()
+        try:
+            for k in range(500):  # topics, schemas and buffers settle
+                rec.write_cdr("odom", "nav_msgs/msg/Odometry", k * 25_000_000, msgs[k % 64], QosProfile.SENSOR_DATA)
+            settled, _ = tracemalloc.get_traced_memory()
+            for k in range(500, 10_500):  # 250 s of odometry at 40 Hz, metadata.yaml rewritten every second
+                rec.write_cdr("odom", "nav_msgs/msg/Odometry", k * 25_000_000, msgs[k % 64], QosProfile.SENSOR_DATA)
+            grown = tracemalloc.get_traced_memory()[0] - settled
+        finally:
+            tracemalloc.stop()
+    assert rec.message_count == 10_500 and _metadata(tmp_path / "long")["message_count"] == 10_500
+    assert grown < 20_000  # under 2 bytes a message: nothing kept per message (10 000 list slots alone are 80 kB)

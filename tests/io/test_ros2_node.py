@@ -216,8 +216,10 @@ def test_attendant_node_runs_the_stack_and_stops_safely(caplog: pytest.LogCaptur
         cmds.clear()
         run(0.5)
         assert len(cmds) >= 8 and all(c == Twist2D() for c in cmds)
-        node_log = [r.getMessage() for r in caplog.records if r.name == "attendant.ros2.attendant"]
-        assert "stopping the robot: no scans for 100 ms" in node_log
+        node_log = [
+            r.getMessage() for r in caplog.records if r.name in ("attendant.ros2.attendant", "attendant.health")
+        ]
+        assert any(m.startswith("stopping the robot: no scans for 100 ms") for m in node_log)
         assert all(a != b for a, b in itertools.pairwise(node_log))  # one line per fault change
         node.close()
         robot.close()

@@ -345,17 +345,25 @@ def _run_view(args: argparse.Namespace) -> int:
 
 def _add_recover(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "recording", type=Path, help="a recording cut short (killed process, full disk): rosbag2 folder or .mcap"
+        "recording",
+        type=Path,
+        help="a recording cut short (killed process, full disk): rosbag2 folder or .mcap; only read, never changed",
     )
     parser.add_argument(
-        "output", type=Path, help="the complete rosbag2 folder to write (exact counts in metadata.yaml)"
+        "output",
+        type=Path,
+        help="the complete rosbag2 folder to write (exact counts in metadata.yaml); a new path, not the recording, "
+        "inside it or holding it",
+    )
+    parser.add_argument(
+        "--force", action="store_true", help="replace an existing output (once the new bag is complete)"
     )
 
 
 def _run_recover(args: argparse.Namespace) -> int:
     from attendant.io.recording import recover_recording
 
-    count = recover_recording(args.recording, args.output)
+    count = recover_recording(args.recording, args.output, force=args.force)
     print(f"{args.output}: {count} messages recovered from {args.recording}")
     return 0
 

@@ -35,7 +35,9 @@ from __future__ import annotations
 
 import logging
 import os
+import shutil
 import struct
+import tempfile
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from io import BytesIO
@@ -44,7 +46,7 @@ from typing import IO, Any, cast
 
 import yaml
 
-from attendant.errors import InputFileError
+from attendant.errors import AttendantError, InputFileError
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2.qos import QosProfile, profile_of_offered_qos, rosbag2_offered_qos
 from attendant.io.ros2.stack import StackOutput
@@ -63,6 +65,15 @@ METADATA_VERSION = 5
 """rosbag2 metadata version written (that of ROS 2 Humble; Iron and Jazzy read it)."""
 METADATA_PERIOD_NS = 1_000_000_000
 """``metadata.yaml`` is rewritten when the recorded time advanced this much (ns) since the last write."""
+
+
+class OutputRefusedError(AttendantError):
+    """An output path that writing would destroy data at: the recording itself, a folder
+    inside it or holding it, or (without ``force``) an existing file or folder."""
+
+    def __init__(self, path: object, message: str) -> None:
+        self.path = str(path)
+        super().__init__(f"{self.path}: {message}")
 
 
 @dataclass(frozen=True)
@@ -380,20 +391,6 @@ class McapRecorder:
         self.close()
 
 
-def _complete_prefix(data: bytes) -> int:
-    """Length of the longest prefix of ``data`` made of the magic and whole records (up to the footer)."""
-    pos = len(_MAGIC)
-    while pos + _RECORD_HEADER.size <= len(data):
-        opcode, length = _RECORD_HEADER.unpack_from(data, pos)
-        end = pos + _RECORD_HEADER.size + length
-        if end > len(data):
-            break
-        pos = end
-        if opcode == _OP_FOOTER:
-            break
-    return pos
-
-
 def recording_files(path: str | Path) -> list[Path]:
     """The ``.mcap`` files of a recording: the file itself, or those of a rosbag2 folder in order.
 
@@ -419,34 +416,76 @@ def recording_files(path: str | Path) -> list[Path]:
     return [p]
 
 
+def _whole_records(f: IO[bytes], size: int) -> Iterator[tuple[int, int, bytes]]:
+    """(offset, opcode, body) of each whole record after the magic of ``f`` (``size`` bytes), up to the footer.
+
+    Stops before a record cut short. One record in memory at a time, whatever the file's size.
+    """
+    pos = len(_MAGIC)
+    while pos + _RECORD_HEADER.size <= size:
+        header = f.read(_RECORD_HEADER.size)
+        if len(header) < _RECORD_HEADER.size:  # the file shrank while being read
+            return
+        opcode, length = _RECORD_HEADER.unpack(header)
+        if length > size - pos - _RECORD_HEADER.size:
+            return
+        body = f.read(length)
+        if len(body) < length:
+            return
+        yield pos, opcode, body
+        pos += _RECORD_HEADER.size + length
+        if opcode == _OP_FOOTER:
+            return
+
+
 def _read_mcap(p: Path) -> Iterator[RecordedMessage]:
-    from mcap.exceptions import EndOfFile
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
+    from mcap.data_stream import ReadDataStream
+    from mcap.exceptions import McapError
+    from mcap.opcode import Opcode
+    from mcap.records import Channel, Chunk, McapRecord, Message, Schema
+    from mcap.stream_reader import breakup_chunk
 
     try:
-        data = p.read_bytes()
+        f = p.open("rb")
     except OSError as exc:
         raise InputFileError(p, f"cannot be read: {exc.strerror or exc}") from exc
-    if not data:
-        raise InputFileError(p, "is empty")
-    if not data.startswith(_MAGIC):
-        raise InputFileError(p, "is not an MCAP file (bad magic)")
-    end = _complete_prefix(data)
     schemas: dict[int, str] = {}
     channels: dict[int, tuple[str, str, QosProfile]] = {}
-    try:
-        for record in StreamReader(BytesIO(data[:end])).records:
-            if isinstance(record, Schema):
-                schemas[record.id] = record.name
-            elif isinstance(record, Channel):
-                qos = profile_of_offered_qos(record.metadata.get("offered_qos_profiles", ""))
-                channels[record.id] = (record.topic, schemas.get(record.schema_id, ""), qos)
-            elif isinstance(record, Message) and record.channel_id in channels:
-                topic, ros_type, qos = channels[record.channel_id]
-                yield RecordedMessage(topic, ros_type, record.log_time, bytes(record.data), qos)
-    except EndOfFile:
-        return
+    with f:
+        try:
+            size = os.fstat(f.fileno()).st_size
+            if size == 0:
+                raise InputFileError(p, "is empty")
+            if f.read(len(_MAGIC)) != _MAGIC:
+                raise InputFileError(p, "is not an MCAP file (bad magic)")
+            for offset, opcode, body in _whole_records(f, size):
+                stream = ReadDataStream(BytesIO(body))
+                records: list[McapRecord]
+                try:
+                    if opcode == Opcode.SCHEMA:
+                        records = [Schema.read(stream)]
+                    elif opcode == Opcode.CHANNEL:
+                        records = [Channel.read(stream)]
+                    elif opcode == Opcode.MESSAGE:
+                        records = [Message.read(stream, len(body))]
+                    elif opcode == Opcode.CHUNK:
+                        records = breakup_chunk(Chunk.read(stream))
+                    else:
+                        continue
+                except (McapError, struct.error, ValueError) as exc:
+                    LOG.warning("%s: record at byte %d is malformed (%s); read up to it", p, offset, exc)
+                    return
+                for record in records:
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record.name
+                    elif isinstance(record, Channel):
+                        qos = profile_of_offered_qos(record.metadata.get("offered_qos_profiles", ""))
+                        channels[record.id] = (record.topic, schemas.get(record.schema_id, ""), qos)
+                    elif isinstance(record, Message) and record.channel_id in channels:
+                        topic, ros_type, qos = channels[record.channel_id]
+                        yield RecordedMessage(topic, ros_type, record.log_time, bytes(record.data), qos)
+        except OSError as exc:
+            raise InputFileError(p, f"cannot be read: {exc.strerror or exc}") from exc
 
 
 def read_recording(path: str | Path) -> Iterator[RecordedMessage]:
@@ -462,18 +501,107 @@ def read_recording(path: str | Path) -> Iterator[RecordedMessage]:
         yield from _read_mcap(p)
 
 
-def recover_recording(path: str | Path, out_path: str | Path) -> int:
-    """Rewrite the readable part of a recording as a complete rosbag2 folder ``out_path``; returns the message count."""
+def recover_recording(path: str | Path, out_path: str | Path, force: bool = False) -> int:
+    """Rewrite the readable part of a recording as a complete rosbag2 folder ``out_path``; returns the message count.
+
+    The recording is only read, never changed. Refused (:class:`OutputRefusedError`,
+    before anything is written): an output that is the recording (by any spelling:
+    ``..``, a symlink, another mount of it), lies inside it or holds it, even with
+    ``force``; an existing output (file, folder or symlink) without ``force``.
+
+    Atomic: the bag is written to a hidden folder beside the output
+    (``.NAME.recover-XXXXXXXX``), synced to disk, then renamed into place. A failure
+    (unreadable recording, unknown message type, full disk, interrupt) removes the
+    temporary folder and leaves the output path as it was. With ``force`` an existing
+    output is renamed aside just before, then deleted (put back if the rename fails).
+    Reading and writing go message by message: memory does not grow with the recording.
+
+    Raises:
+        InputFileError: the recording is missing or is not MCAP; the output cannot be written.
+        OutputRefusedError: see above.
+    """
+    source = Path(path)
+    recording_files(source)  # the recording exists and has .mcap files
+    shown = bag_folder(out_path)
+    folder = Path(os.path.abspath(shown))
+    _check_output(source, shown, folder, force)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        scratch = Path(tempfile.mkdtemp(prefix=f".{folder.name}.recover-", dir=folder.parent))
+    except OSError as exc:
+        raise InputFileError(shown, f"cannot be written: {exc.strerror or exc}") from exc
+    try:
+        bag = scratch / folder.name
+        count = _rewrite(source, bag)
+        for p in [*bag.iterdir(), bag]:
+            _fsync(p)
+        _move_into_place(bag, folder, scratch / "replaced")
+        _fsync(folder.parent)
+    except OSError as exc:
+        raise InputFileError(shown, f"cannot be written: {exc.strerror or exc}") from exc
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+        if scratch.exists():
+            LOG.warning("could not remove the temporary folder %s", scratch)
+    return count
+
+
+def _check_output(source: Path, shown: Path, folder: Path, force: bool) -> None:
+    if _lies_in(folder, source):
+        if _same_file(folder, source):
+            raise OutputRefusedError(shown, "is the recording being recovered; write the recovered bag to a new folder")
+        raise OutputRefusedError(shown, f"lies inside the recording {source}; write the recovered bag outside it")
+    if _lies_in(source, folder):
+        raise OutputRefusedError(shown, f"holds the recording {source}; write the recovered bag elsewhere")
+    if os.path.lexists(folder) and not force:
+        raise OutputRefusedError(shown, "already exists; give --force to replace it")
+
+
+def _lies_in(path: Path, folder: Path) -> bool:
+    """Whether ``path`` is ``folder`` or lies inside it, however either is spelled (``..``, symlinks, mounts)."""
+    resolved = Path(os.path.realpath(path))
+    return any(_same_file(p, folder) for p in (resolved, *resolved.parents))
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one does not exist
+        return False
+
+
+def _rewrite(source: Path, bag: Path) -> int:
     count = 0
-    with McapRecorder.open(out_path) as out:
-        for msg in read_recording(path):
+    with McapRecorder.open(bag) as out:
+        for msg in read_recording(source):
             if msg.ros_type not in out.known_types:
-                raise InputFileError(path, f"unknown message type {msg.ros_type!r}", msg.topic)
+                raise InputFileError(source, f"unknown message type {msg.ros_type!r}", msg.topic)
             out.write_cdr(msg.topic, msg.ros_type, msg.log_time_ns, msg.data, msg.qos)
             count += 1
     if out.error is not None:
-        raise InputFileError(out_path, f"cannot be written: {out.error}")
+        raise out.error
     return count
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _move_into_place(new: Path, dest: Path, aside: Path) -> None:
+    """Rename ``new`` to ``dest``; an existing ``dest`` is first renamed to ``aside``, and back if that fails."""
+    replaced = os.path.lexists(dest)
+    if replaced:
+        os.rename(dest, aside)
+    try:
+        os.rename(new, dest)
+    except OSError:
+        if replaced:
+            os.rename(aside, dest)
+        raise
 
 
 class RunRecorder:

@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import logging
 import math
-import statistics
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -40,12 +40,20 @@ from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
 from attendant.io.ros2.node import Node, NodeConfig, Publisher
 from attendant.io.ros2.qos import QosProfile
+from attendant.rolling import RollingStats
 from attendant.sim import GroundTruth, Observation, SimConfig, SimEnv
 from attendant.types import Twist2D
 from attendant.validation import require_positive
 from attendant.world.scenario import Scenario
 
 LOG = logging.getLogger("attendant.ros2.sim")
+
+SENT_FRAMES_KEPT = 4096
+"""Frames whose send time :attr:`SimNode.frames_sent_s` keeps, the latest (102 s at 40 Hz).
+
+A command answering an older frame is not matched to it: it neither counts as an answer
+nor, in lockstep, as late (it drives the robot as a command without source timestamp).
+"""
 
 
 @dataclass(frozen=True)
@@ -97,8 +105,13 @@ class SimRunSummary:
     ``latencies_ms``: for each frame answered by a command (matched by the command's
     source timestamp, which the attendant sets to the frame's stamp), the wall time (ms)
     from handing the frame's first scan to DDS to receiving the command. ``late_commands``: in
-    lockstep, answers to an earlier frame that arrived after the step went on without them.
+    lockstep, answers to an earlier frame that arrived after the step went on without them;
+    ``repeated_commands``: in lockstep, commands for a frame already answered (the attendant
+    repeats zero velocity while its inputs are silent), ignored.
     ``scan_publish_ms``: per frame, the wall time (ms) to build and write its scans (part of the latency).
+    Both are :class:`~attendant.rolling.RollingStats`: memory stays fixed in a run of any
+    length; counts are of the whole run, medians and percentiles of its last
+    :data:`~attendant.rolling.DEFAULT_WINDOW` (4096) values, about 102 s at 40 Hz.
     """
 
     steps: int = 0
@@ -107,14 +120,17 @@ class SimRunSummary:
     commands: int = 0
     stale_steps: int = 0
     late_commands: int = 0
-    latencies_ms: list[float] = field(default_factory=list)
-    scan_publish_ms: list[float] = field(default_factory=list)
+    repeated_commands: int = 0
+    latencies_ms: RollingStats = field(default_factory=RollingStats)
+    scan_publish_ms: RollingStats = field(default_factory=RollingStats)
     final_truth: GroundTruth | None = None
     min_target_distance_m: float = math.inf
 
     def as_dict(self) -> dict[str, object]:
-        """JSON-ready figures (latency median and 95th percentile in ms)."""
-        lat = sorted(self.latencies_ms)
+        """JSON-ready figures: ``frames_answered`` of the whole run; latency median and 95th
+        percentile and the scan publishing median (ms) over the last 4096 frames (all of a
+        run up to 102 s at 40 Hz)."""
+        lat, pub = self.latencies_ms, self.scan_publish_ms
         out: dict[str, object] = {
             "steps": self.steps,
             "sim_time_s": round(self.sim_time_s, 3),
@@ -122,12 +138,11 @@ class SimRunSummary:
             "commands_received": self.commands,
             "stale_command_steps": self.stale_steps,
             "late_commands_dropped": self.late_commands,
-            "frames_answered": len(lat),
-            "scan_to_cmd_latency_median_ms": round(statistics.median(lat), 3) if lat else None,
-            "scan_to_cmd_latency_p95_ms": round(lat[int(0.95 * (len(lat) - 1))], 3) if lat else None,
-            "sim_scan_publish_median_ms": (
-                round(statistics.median(self.scan_publish_ms), 3) if self.scan_publish_ms else None
-            ),
+            "repeated_commands_ignored": self.repeated_commands,
+            "frames_answered": lat.count,
+            "scan_to_cmd_latency_median_ms": _round_ms(lat.median()),
+            "scan_to_cmd_latency_p95_ms": _round_ms(lat.percentile(0.95)),
+            "sim_scan_publish_median_ms": _round_ms(pub.median()),
         }
         if self.final_truth is not None:
             robot, target = self.final_truth.robot, self.final_truth.target
@@ -173,10 +188,13 @@ class SimNode:
         self._cmd_wall_s = -math.inf
         self._cmd_stamp_s = -math.inf
         self._answered = True
+        self._answered_ns = -1
         self._stamp_s = 0.0
         self.summary = SimRunSummary()
-        self.frames_sent_s: dict[int, float] = {}
-        """Wall time (``time.monotonic``, s) just before each frame's first scan was sent, by frame stamp (ns)."""
+        self.frames_sent_s: OrderedDict[int, float] = OrderedDict()
+        """Wall time (``time.monotonic``, s) just before each frame's first scan was sent, by frame stamp (ns).
+
+        The latest :data:`SENT_FRAMES_KEPT` frames, oldest first."""
 
     def _on_cmd(self, msg: msgs.Twist) -> None:
         cmd = cv.twist_from_ros(msg)
@@ -190,11 +208,17 @@ class SimNode:
         source_ns = int(getattr(getattr(msg, "sample_info", None), "source_timestamp", -1))
         sent = self.frames_sent_s.get(source_ns)
         if sent is not None and source_ns == _ns(self._stamp_s) and not self._answered:
-            self.summary.latencies_ms.append((now - sent) * 1e3)
+            self.summary.latencies_ms.add((now - sent) * 1e3)
             self._answered = True
+            self._answered_ns = source_ns
         elif self.config.lockstep and sent is not None:
-            self.summary.late_commands += 1
-            return  # in lockstep, an answer to an earlier frame is stale
+            # in lockstep, an answer to an earlier frame is stale; a command for a frame already
+            # answered is the attendant repeating zero velocity while its inputs are silent
+            if source_ns <= self._answered_ns:
+                self.summary.repeated_commands += 1
+            else:
+                self.summary.late_commands += 1
+            return
         self._cmd, self._cmd_wall_s, self._cmd_stamp_s = cmd, now, self._stamp_s
 
     def _publish_static(self) -> None:
@@ -225,8 +249,10 @@ class SimNode:
         sent = time.monotonic()
         for scan in obs.scans:
             self._scan_pubs[scan.frame_id].publish(cv.laser_scan_to_ros(scan, f, self.env.dt_s), ns)
-        self.summary.scan_publish_ms.append((time.monotonic() - sent) * 1e3)
+        self.summary.scan_publish_ms.add((time.monotonic() - sent) * 1e3)
         self.frames_sent_s[ns] = sent
+        if len(self.frames_sent_s) > SENT_FRAMES_KEPT:
+            self.frames_sent_s.popitem(last=False)
         self._answered = False
 
     def _command(self) -> Twist2D:
@@ -295,3 +321,7 @@ class SimNode:
 
 def _ns(stamp_s: float) -> int:
     return round(stamp_s * 1e9)
+
+
+def _round_ms(value: float | None) -> float | None:
+    return round(value, 3) if value is not None else None
