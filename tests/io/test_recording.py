@@ -297,3 +297,16 @@ def test_a_recorder_does_not_grow_in_memory_per_message(tmp_path: Path) -> None:
             tracemalloc.stop()
     assert rec.message_count == 10_500 and _metadata(tmp_path / "long")["message_count"] == 10_500
     assert grown < 20_000  # under 2 bytes a message: nothing kept per message (10 000 list slots alone are 80 kB)
+
+
+def test_an_existing_recording_is_never_overwritten_by_accident(tmp_path: Path) -> None:
+    folder = tmp_path / "run"
+    with McapRecorder.open(folder) as rec:
+        rec.write_cdr("chatter", "std_msgs/msg/String", 1, b"\x00\x01\x00\x00\x01\x00\x00\x00\x00\x00\x00\x00")
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    with pytest.raises(InputFileError, match="already exists and is not empty"):
+        McapRecorder.open(folder)
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    (tmp_path / "empty").mkdir()
+    McapRecorder.open(tmp_path / "empty").close()  # an empty folder made beforehand is fine
+    McapRecorder.open(folder, overwrite=True).close()

@@ -275,5 +275,3 @@ def test_the_robot_drives_again_after_each_fault(run: _Run, index: int) -> None:
     w = run.windows[index]
     after = [c for t, c in run.cmds if w.end_s + 0.3 <= t < w.end_s + HEALTHY_S]
     assert after and after[-1] == DRIVE, f"'{w.fault.name}': the robot did not drive again"
-
-

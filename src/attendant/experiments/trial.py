@@ -151,7 +151,7 @@ def _target_xy(truth: GroundTruth) -> tuple[FloatArray, float]:
 
 
 def _open_recording(path: Path, scenario: Scenario) -> RunRecorder:
-    recorder = RunRecorder(McapRecorder.open(path))
+    recorder = RunRecorder(McapRecorder.open(path, overwrite=True))  # the report's own folder
     recorder.map(scenario.grid)
     return recorder
 

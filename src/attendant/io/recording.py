@@ -213,11 +213,17 @@ class McapRecorder:
             self._write_metadata()
 
     @classmethod
-    def open(cls, path: str | Path, config: RecorderConfig | None = None) -> McapRecorder:
-        """Create (or overwrite) the rosbag2 folder ``path`` (``NAME.mcap``: the folder ``NAME``)."""
+    def open(cls, path: str | Path, config: RecorderConfig | None = None, overwrite: bool = False) -> McapRecorder:
+        """Create the rosbag2 folder ``path`` (``NAME.mcap``: the folder ``NAME``).
+
+        An existing folder that is not empty is refused (a recording is never overwritten by
+        accident) unless ``overwrite``, for folders the caller owns (a report it regenerates).
+        """
         folder = bag_folder(path)
         if folder.exists() and not folder.is_dir():
             raise InputFileError(folder, "exists and is not a directory; a recording is a rosbag2 folder")
+        if not overwrite and folder.is_dir() and any(folder.iterdir()):
+            raise InputFileError(folder, "already exists and is not empty; record into a new folder")
         try:
             folder.mkdir(parents=True, exist_ok=True)
             stream = _CompleteFile(folder / f"{folder.name}_0.mcap")
