@@ -101,3 +101,26 @@ def test_a_fast_walker_is_caught_up_with_despite_noisy_odometry() -> None:
     assert speed > 1.42  # close to its 1.5 m/s limit while it catches up
     assert gap < 1.25
     assert raw_gap > gap + 0.1 and raw_speed < speed
+
+
+def test_the_adaptive_attendant_follows_a_walker_on_a_map_without_seats() -> None:
+    from attendant.types import HumanState
+    from attendant.world.scenario import Walk
+
+    scenario = load_scenario(resolve_scenario("scenario1"))
+    walk = next(a for a in scenario.target.script if isinstance(a, Walk))
+    target = dataclasses.replace(scenario.target, script=(walk,))
+    scenario = dataclasses.replace(scenario, seats=(), target=target, others=())
+    cfg = AttendantConfig(adaptive=True)
+    env = SimEnv(scenario, sim_config_for(cfg))
+    obs = env.reset(3)
+    att = build_attendant(scenario.grid, (), cfg, scenario.robot_start, seed=3, hcrf=load_default_model())
+    start = scenario.robot_start
+    states = set()
+    for _ in range(int(6.0 / env.dt_s)):
+        report = att.cycle(obs.scans, obs.odometry, obs.stamp_s)
+        obs, truth = env.step(report.cmd)
+        assert not truth.robot_collision
+        states.add(report.state)
+    assert HumanState.WALKING in states and HumanState.SITTING not in states
+    assert truth.robot.distance_to(start) > 2.0  # it followed (it stood in INITIAL before)
