@@ -3,7 +3,9 @@
 Commands live in :mod:`attendant.commands`: each module there lists
 :class:`Command` objects whose ``path`` places them in the tree (``("bench", "sim")``
 is ``attendant bench sim``). User errors (:class:`~attendant.errors.AttendantError`)
-print one line to stderr and exit with status 2; there is no traceback for them.
+and the operating system's refusals (``OSError``: an ``--out`` on a read-only file
+system, a full disk) print one line to stderr naming the path and exit with status 2;
+there is no traceback for them.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from attendant import __version__
-from attendant.errors import AttendantError
+from attendant.errors import AttendantError, os_error_text
 
 
 @dataclass(frozen=True)
@@ -123,6 +125,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(run(args))
     except AttendantError as exc:
         print(f"attendant: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"attendant: error: {os_error_text(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("attendant: interrupted", file=sys.stderr)

@@ -159,7 +159,9 @@ def test_features_from_a_track() -> None:
     assert facing.seat_id == "chair1" and facing.valid
     no_seat = state_features(0.0, track, [], FeatureConfig())
     assert no_seat.valid and no_seat.seat_id is None
-    assert no_seat.seat_distance_m == FeatureConfig().max_distance_m and no_seat.seat_angle_rad == pytest.approx(math.pi / 2)
+    assert no_seat.seat_distance_m == FeatureConfig().max_distance_m and no_seat.seat_angle_rad == pytest.approx(
+        math.pi / 2
+    )
 
 
 def test_without_seats_a_walker_is_followed_and_a_stop_is_standing_never_sitting() -> None:

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import struct
+import time
+import zlib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from attendant.errors import InputFileError
+from attendant.errors import InputFileError, shorten_path
 from attendant.types import Pose2D
 from attendant.world.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, load_map, save_map
 
@@ -74,3 +77,65 @@ def test_corrupt_image_is_named(tmp_path: Path) -> None:
     (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
     with pytest.raises(InputFileError, match="not a readable image"):
         load_map(tmp_path / "m.yaml")
+
+
+def _png_header(width: int, height: int) -> bytes:
+    """The first bytes of a greyscale PNG of ``width`` x ``height`` pixels: its header, an empty data chunk."""
+    ihdr = b"IHDR" + struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    chunks = struct.pack(">I", 13) + ihdr + struct.pack(">I", zlib.crc32(ihdr))
+    return b"\x89PNG\r\n\x1a\n" + chunks + struct.pack(">I", 0) + b"IDAT" + struct.pack(">I", zlib.crc32(b"IDAT"))
+
+
+@pytest.mark.parametrize(
+    ("image", "message"),
+    [
+        (b"P5\n100000 100000\n255\n", "is over the limit of 25 megapixels"),  # Pillow's own bomb limit
+        (b"P5\n6000 5000\n255\n", "is 6000 x 5000 pixels, over the limit of 25 megapixels"),  # Pillow only warns
+        (_png_header(100_000, 100_000), "is over the limit of 25 megapixels"),
+        (_png_header(5001, 5000), "is 5001 x 5000 pixels, over the limit of 25 megapixels"),
+    ],
+)
+def test_an_image_over_the_pixel_budget_is_refused_before_decoding(
+    tmp_path: Path, recwarn: pytest.WarningsRecorder, image: bytes, message: str
+) -> None:
+    (tmp_path / "m.pgm").write_bytes(image)
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    start = time.perf_counter()
+    with pytest.raises(InputFileError) as info:
+        load_map(tmp_path / "m.yaml")
+    assert time.perf_counter() - start < 1.0
+    assert info.value.field == "image"
+    assert (
+        str(info.value) == f"{tmp_path / 'm.yaml'}: field 'image': image {shorten_path(tmp_path / 'm.pgm')} {message}"
+    )
+    assert not recwarn.list  # no DecompressionBombWarning on stderr beside the one line
+
+
+@pytest.mark.parametrize(
+    ("line", "field", "message"),
+    [
+        ("negate: maybe", "negate", "expected 0 or 1 (or false or true), got 'maybe'"),
+        ("negate: 2", "negate", "expected 0 or 1 (or false or true), got 2"),
+        ("mode: grey", "mode", "expected one of trinary, scale, raw, got 'grey'"),
+        ("occupied_thres: 0.5", "occupied_thres", "unknown field (allowed: free_thresh, image, mode, negate, "),
+        ("free_thresh: .nan", "free_thresh", "expected a number in [0, 1], got nan"),
+        ("resolution: 1e300", "resolution", "must be in [0.001, 10] m, got 1e+300"),
+    ],
+)
+def test_a_bad_map_field_is_one_line(tmp_path: Path, line: str, field: str, message: str) -> None:
+    save_map(_grid(), tmp_path / "m.yaml")
+    bad = tmp_path / "bad.yaml"
+    fields = {"image": "m.pgm", "resolution": "0.05", "origin": "[0, 0, 0]"}
+    key, value = line.split(": ")
+    fields[key] = value
+    bad.write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
+    with pytest.raises(InputFileError) as info:
+        load_map(bad)
+    assert info.value.field == field
+    assert str(info.value).startswith(f"{bad}: field '{field}': {message}")
+
+
+def test_negate_accepts_booleans(tmp_path: Path) -> None:
+    path = save_map(_grid(), tmp_path / "m.yaml")
+    path.write_text(path.read_text().replace("negate: 0", "negate: true"))
+    assert (load_map(path).data == FREE).sum() == (_grid().data == OCCUPIED).sum()

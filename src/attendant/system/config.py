@@ -2,21 +2,25 @@
 
 Loaded from YAML with :func:`load_config` (keys are the field names below; nested
 sections are the stages' config dataclasses), so a robot team changes a parameter
-without touching code. Unknown keys are errors naming the file and the key.
+without touching code. Unknown keys are errors naming the file and the key, and so
+is a value of the wrong type or out of range: every number must be finite and, by the
+unit its name ends in, at most :data:`UNIT_LIMITS` in size (any count at most
+:data:`MAX_COUNT`); each stage's config checks its own signs and relations.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import enum
+import math
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from attendant.behaviour.follow import FollowConfig
 from attendant.behaviour.waiting_position import WaitingConfig
-from attendant.errors import InputFileError, one_line
+from attendant.errors import InputFileError, quote, shorten
 from attendant.navigation.controller import ControllerConfig
 from attendant.navigation.localization import MclConfig
 from attendant.navigation.planner import PlannerConfig
@@ -28,7 +32,8 @@ from attendant.system.watchdog import WatchdogConfig
 from attendant.tracking.lock import LockConfig
 from attendant.tracking.motion import MotionConfig
 from attendant.tracking.tracker import TrackerConfig
-from attendant.validation import require_non_negative
+from attendant.validation import Range, require_non_negative, require_positive
+from attendant.yaml_input import read_yaml
 
 MAX_SPEED_MPS = 1.5
 """Robot speed limit of the default configuration: above the fastest walker (1.4 m/s)."""
@@ -136,8 +141,7 @@ class AttendantConfig:
     )
 
     def __post_init__(self) -> None:
-        if not self.goal_search_step_m > 0:
-            raise ValueError(f"goal_search_step_m must be positive, got {self.goal_search_step_m}")
+        require_positive(self, "goal_search_step_m")
         if self.safety_beams_per_scan < 1:
             raise ValueError(f"safety_beams_per_scan must be >= 1, got {self.safety_beams_per_scan}")
         require_non_negative(
@@ -166,47 +170,93 @@ class AttendantConfig:
             raise ValueError("arrive_release_m must be at least arrive_radius_m (hysteresis)")
 
 
-def _build(cls: Any, doc: Any, path: Path, prefix: str) -> Any:
+UNIT_LIMITS: tuple[tuple[str, float, str], ...] = (
+    ("_per_s", 100.0, "1/s"),
+    ("_mps2", 50.0, "m/s^2"),
+    ("_radps2", 100.0, "rad/s^2"),
+    ("_mps", 10.0, "m/s"),
+    ("_radps", 50.0, "rad/s"),
+    ("_hz", 1000.0, "Hz"),
+    ("_s", 3600.0, "s"),
+    ("_m", 100.0, "m"),
+    ("_rad", 2.0 * math.pi, "rad"),
+    ("_deg", 360.0, "deg"),
+    ("", 1000.0, ""),
+)
+"""The largest magnitude of a configuration number by the end of its name (first match; "": the rest)."""
+
+MAX_COUNT = 100_000
+"""The largest integer (a count: beams, particles, expansions ...) in a configuration file."""
+
+
+def _number_range(name: str) -> Range:
+    """The :class:`Range` of the float field ``name``, by its unit (:data:`UNIT_LIMITS`)."""
+    limit, unit = next((limit, unit) for suffix, limit, unit in UNIT_LIMITS if name.endswith(suffix))
+    return Range(-limit, limit, unit)
+
+
+def _value(hint: Any, current: Any, value: Any, field_name: str, path: Path, name: str) -> Any:
+    """``value`` from the file for the field ``field_name`` of type ``hint`` (default ``current``)."""
+    if dataclasses.is_dataclass(current):
+        return _build(current, value, path, name)
+    try:
+        if hint is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f"expected true or false, got {quote(value)}")
+            return value
+        if hint is int:
+            return int(Range(0, MAX_COUNT, integer=True).read(value))
+        if hint is float:
+            return _number_range(field_name).read(value)
+        if hint is str:
+            if not isinstance(value, str) or not value:
+                raise ValueError(f"expected a non-empty string, got {quote(value)}")
+            return value
+        if isinstance(hint, type) and issubclass(hint, enum.Enum):
+            choices = [e.value for e in hint]
+            if value not in choices:
+                raise ValueError(f"expected one of {', '.join(map(str, choices))}, got {quote(value)}")
+            return hint(value)
+    except ValueError as exc:
+        raise InputFileError(path, str(exc), name) from None
+    if typing.get_origin(hint) is tuple:
+        args = typing.get_args(hint)
+        variadic = args[-1] is Ellipsis
+        if not isinstance(value, list) or (not variadic and len(value) != len(args)):
+            size = "a list" if variadic else f"a list of {len(args)}"
+            raise InputFileError(path, f"expected {size}, got {quote(value)}", name)
+        item_hints = [args[0]] * len(value) if variadic else list(args)
+        return tuple(
+            _value(h, None, v, field_name, path, f"{name}[{i}]")
+            for i, (h, v) in enumerate(zip(item_hints, value, strict=True))
+        )
+    raise InputFileError(path, "cannot be set from a configuration file", name)
+
+
+def _build(defaults: Any, doc: Any, path: Path, prefix: str) -> Any:
+    """``defaults`` (a config dataclass) with the fields that the mapping ``doc`` sets."""
     if not isinstance(doc, dict):
         raise InputFileError(path, f"expected a mapping, got {type(doc).__name__}", prefix or None)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
+    hints = typing.get_type_hints(type(defaults))
+    fields = {f.name for f in dataclasses.fields(defaults)}
     values: dict[str, Any] = {}
-    defaults = cls()
     for key, value in doc.items():
-        name = f"{prefix}.{key}" if prefix else str(key)
+        name = f"{prefix}.{key}" if prefix else key
         if key not in fields:
             raise InputFileError(path, f"unknown key (known: {', '.join(sorted(fields))})", name)
-        current = getattr(defaults, key)
-        if dataclasses.is_dataclass(current):
-            values[key] = _build(type(current), value, path, name)
-        elif isinstance(current, bool):
-            if not isinstance(value, bool):
-                raise InputFileError(path, f"expected true or false, got {value!r}", name)
-            values[key] = value
-        elif isinstance(current, (int, float)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise InputFileError(path, f"expected a number, got {value!r}", name)
-            values[key] = type(current)(value)
-        elif isinstance(current, tuple):
-            if not isinstance(value, list):
-                raise InputFileError(path, f"expected a list, got {value!r}", name)
-            values[key] = tuple(value)
-        else:
-            values[key] = value
+        values[key] = _value(hints[key], getattr(defaults, key), value, key, path, name)
     try:
         return dataclasses.replace(defaults, **values)
     except (TypeError, ValueError) as exc:
-        raise InputFileError(path, str(exc), prefix or None) from None
+        raise InputFileError(path, shorten(str(exc), 200), prefix or None) from None
 
 
 def load_config(path: str | Path) -> AttendantConfig:
     """An :class:`AttendantConfig` from a YAML file (missing keys keep their defaults)."""
     p = Path(path)
     try:
-        doc = yaml.safe_load(p.read_text())
+        doc = read_yaml(p, "configuration")
     except FileNotFoundError:
         raise InputFileError(p, "configuration file does not exist") from None
-    except (OSError, yaml.YAMLError) as exc:
-        raise InputFileError(p, f"cannot read configuration YAML: {one_line(exc)}") from None
-    config: AttendantConfig = _build(AttendantConfig, doc if doc is not None else {}, p, "")
+    config: AttendantConfig = _build(AttendantConfig(), doc if doc is not None else {}, p, "")
     return config

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.types import FloatArray, Pose2D
-from attendant.validation import require_positive
+from attendant.validation import require_non_negative, require_positive
 
 
 class SeatKind(enum.Enum):
@@ -51,8 +51,7 @@ class Seat:
 
     def __post_init__(self) -> None:
         require_positive(self, "width_m", "depth_m", "seat_height_m", "leg_radius_m")
-        if not (math.isfinite(self.backrest_height_m) and self.backrest_height_m >= 0):
-            raise ValueError(f"backrest_height_m must be >= 0, got {self.backrest_height_m}")
+        require_non_negative(self, "backrest_height_m")
 
     def corners_xy(self) -> FloatArray:
         """The footprint's four corners ``(4, 2)`` in the map frame, counter-clockwise."""

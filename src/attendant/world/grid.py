@@ -8,6 +8,7 @@ the map, unlike the image, whose first row is the top). Values follow
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -20,12 +21,29 @@ from numpy.typing import NDArray
 from PIL import Image, UnidentifiedImageError
 from scipy import ndimage
 
-from attendant.errors import InputFileError, one_line
+from attendant.errors import InputFileError, quote, shorten, shorten_path
 from attendant.types import FloatArray, Pose2D
+from attendant.validation import Range
+from attendant.yaml_input import named_file, read_yaml
 
 UNKNOWN = -1
 FREE = 0
 OCCUPIED = 100
+
+MAX_MAP_PIXELS = 25_000_000
+"""The largest map image loaded (pixels: 25 megapixels, e.g. 5000 x 5000); checked on the header, before decoding."""
+RESOLUTION_M = Range(0.001, 10.0, "m")
+"""A map's ``resolution`` (m per cell)."""
+ORIGIN_M = Range(-1e6, 1e6, "m")
+"""The x and y of a map's ``origin`` (m)."""
+ORIGIN_YAW_RAD = Range(-2.0 * math.pi, 2.0 * math.pi, "rad")
+"""The yaw of a map's ``origin`` (rad), which must moreover be 0."""
+THRESHOLD = Range(0.0, 1.0)
+"""A map's ``occupied_thresh`` and ``free_thresh``."""
+MODES = ("trinary", "scale", "raw")
+"""The ``mode`` values of a map (``scale`` and ``raw`` are read as ``trinary``)."""
+MAP_KEYS = {"image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"}
+"""The fields of a ``map_server`` YAML file."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,10 +169,43 @@ def _require(doc: dict[str, Any], key: str, path: Path) -> Any:
     return doc[key]
 
 
-def _number(value: Any, key: str, path: Path) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
-        raise InputFileError(path, f"expected a finite number, got {value!r}", key)
-    return float(value)
+def _number(value: Any, allowed: Range, key: str, path: Path) -> float:
+    try:
+        return allowed.read(value)
+    except ValueError as exc:
+        raise InputFileError(path, str(exc), key) from None
+
+
+def _negate(doc: dict[str, Any], path: Path) -> bool:
+    value = doc.get("negate", 0)
+    if value not in (0, 1) or isinstance(value, float):  # False == 0 and True == 1 are accepted too
+        raise InputFileError(path, f"expected 0 or 1 (or false or true), got {quote(value)}", "negate")
+    return bool(value)
+
+
+def _read_pixels(path: Path, image_path: Path) -> NDArray[np.float64]:
+    """The image's grey levels ``(H, W)`` (0-255), refused before decoding if over :data:`MAX_MAP_PIXELS`."""
+    shown = shorten_path(image_path)
+    try:
+        with warnings.catch_warnings():
+            # Pillow warns of (and past twice its own limit refuses) huge images at open; ours is lower
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(image_path) as img:
+                width, height = img.size
+                if width * height > MAX_MAP_PIXELS:
+                    raise InputFileError(
+                        path,
+                        f"image {shown} is {width} x {height} pixels, over the limit of 25 megapixels",
+                        "image",
+                    )
+                return np.asarray(img.convert("L"), dtype=np.float64)
+    except FileNotFoundError:
+        raise InputFileError(path, f"image {shown} does not exist", "image") from None
+    except Image.DecompressionBombError:
+        raise InputFileError(path, f"image {shown} is over the limit of 25 megapixels", "image") from None
+    except (OSError, ValueError, SyntaxError, UnidentifiedImageError) as exc:
+        reason = shorten(" ".join(str(exc).split()))
+        raise InputFileError(path, f"image {shown} is not a readable image: {reason}", "image") from None
 
 
 def load_map(yaml_path: str | Path) -> OccupancyGrid:
@@ -162,42 +213,44 @@ def load_map(yaml_path: str | Path) -> OccupancyGrid:
 
     Supports ``mode: trinary`` (the default) and ``scale``/``raw`` as trinary
     thresholds; ``negate`` is honoured. Raises :class:`InputFileError` naming the
-    file and field for every problem.
+    file and field for every problem, among them the limits of every YAML input
+    (:mod:`attendant.yaml_input`), an unknown field, a number outside its range
+    (:data:`RESOLUTION_M`, :data:`ORIGIN_M`, :data:`THRESHOLD`) and an image over
+    :data:`MAX_MAP_PIXELS`.
     """
     path = Path(yaml_path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = read_yaml(path, "map")
     except FileNotFoundError:
         raise InputFileError(path, "map file does not exist") from None
-    except (OSError, yaml.YAMLError) as exc:
-        raise InputFileError(path, f"cannot read map YAML: {one_line(exc)}") from None
     if not isinstance(doc, dict):
         raise InputFileError(path, "map YAML must be a mapping")
+    unknown = sorted(set(doc) - MAP_KEYS)
+    if unknown:
+        raise InputFileError(path, f"unknown field (allowed: {', '.join(sorted(MAP_KEYS))})", unknown[0])
     image_name = _require(doc, "image", path)
-    if not isinstance(image_name, str):
-        raise InputFileError(path, "expected a file name", "image")
-    resolution = _number(_require(doc, "resolution", path), "resolution", path)
-    if resolution <= 0:
-        raise InputFileError(path, "must be positive", "resolution")
+    if not isinstance(image_name, str) or not image_name:
+        raise InputFileError(path, f"expected a file name, got {quote(image_name)}", "image")
+    try:
+        image_path = named_file(path.parent, image_name)
+    except ValueError as exc:
+        raise InputFileError(path, str(exc), "image") from None
+    mode = doc.get("mode", "trinary")
+    if mode not in MODES:
+        raise InputFileError(path, f"expected one of {', '.join(MODES)}, got {quote(mode)}", "mode")
+    resolution = _number(_require(doc, "resolution", path), RESOLUTION_M, "resolution", path)
     origin = _require(doc, "origin", path)
     if not isinstance(origin, list) or len(origin) != 3:
-        raise InputFileError(path, "expected [x, y, yaw]", "origin")
-    ox, oy, oyaw = (_number(v, "origin", path) for v in origin)
-    if abs(oyaw) > 1e-9:
+        raise InputFileError(path, f"expected [x, y, yaw], got {quote(origin)}", "origin")
+    ox, oy = (_number(v, ORIGIN_M, "origin", path) for v in origin[:2])
+    if abs(_number(origin[2], ORIGIN_YAW_RAD, "origin", path)) > 1e-9:
         raise InputFileError(path, "rotated origins are not supported (yaw must be 0)", "origin")
-    negate = int(doc.get("negate", 0))
-    occ_t = _number(doc.get("occupied_thresh", 0.65), "occupied_thresh", path)
-    free_t = _number(doc.get("free_thresh", 0.196), "free_thresh", path)
-    if not 0.0 <= free_t < occ_t <= 1.0:
+    negate = _negate(doc, path)
+    occ_t = _number(doc.get("occupied_thresh", 0.65), THRESHOLD, "occupied_thresh", path)
+    free_t = _number(doc.get("free_thresh", 0.196), THRESHOLD, "free_thresh", path)
+    if not free_t < occ_t:
         raise InputFileError(path, "need 0 <= free_thresh < occupied_thresh <= 1", "free_thresh")
-    image_path = (path.parent / image_name).resolve()
-    try:
-        with Image.open(image_path) as img:
-            pixels = np.asarray(img.convert("L"), dtype=np.float64)
-    except FileNotFoundError:
-        raise InputFileError(path, f"image {image_path} does not exist", "image") from None
-    except (OSError, ValueError, SyntaxError, UnidentifiedImageError) as exc:
-        raise InputFileError(path, f"image {image_path} is not a readable image: {exc}", "image") from None
+    pixels = _read_pixels(path, image_path)  # Pillow reads no image of zero pixels
     p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
     data = np.full(pixels.shape, UNKNOWN, dtype=np.int8)
     data[p > occ_t] = OCCUPIED
