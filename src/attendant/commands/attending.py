@@ -13,6 +13,7 @@ from attendant.cli import Command, positive_int, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
+    from attendant.experiments.attending import ExperimentConfig
     from attendant.experiments.trial import TrialResult
 
 
@@ -51,12 +52,24 @@ def _write(
 
 
 def _add_experiment(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--subjects", type=int, default=15, help="simulated subjects per scenario (default 15)")
+    parser.add_argument(
+        "--subjects",
+        type=int,
+        default=15,
+        help="simulated subjects per scenario; with --family, scenarios of the family (default 15)",
+    )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the subjects (default 0)")
     parser.add_argument("--jobs", type=positive_int, default=2, help="parallel processes (default 2)")
     parser.add_argument(
         "--scenario", action="append", help="scenario name or file (repeatable; default: the four shipped)"
     )
+    parser.add_argument(
+        "--family",
+        metavar="NAME[:SPLIT]",
+        help="generate --subjects scenarios of a family (split default test, from its first seed) into "
+        "OUT/scenarios and run each once per condition",
+    )
+    parser.add_argument("--scenario-dir", type=Path, help="run every scenario file of a folder once per condition")
     parser.add_argument(
         "--out", type=Path, default=Path("report/attending"), help="report folder (default report/attending)"
     )
@@ -66,12 +79,43 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _family_groups(spec: str, count: int, out: Path) -> dict[Path, str]:
+    """Generate ``count`` scenarios of ``NAME[:SPLIT]`` into ``out/scenarios``; file -> ``name:split``."""
+    from attendant.scenarios.families import family, seeds
+    from attendant.scenarios.generate import generate, write_scenario
+
+    name, _, split = spec.partition(":")
+    split = split or "test"
+    family(name)
+    folder = out / "scenarios"
+    return {write_scenario(generate(name, split, s), folder): f"{name}:{split}" for s in seeds(split, None, count)}
+
+
+def _dir_groups(folder: Path) -> dict[Path, str]:
+    """Every scenario file of ``folder`` -> its ``family:split`` (recorded when generated) or the folder's name."""
+    from attendant.scenarios.generate import provenance, scenario_files
+    from attendant.world.scenario import load_scenario
+
+    files = scenario_files(folder) if folder.is_dir() else []
+    if not files:
+        raise AttendantError(f"{folder}: no scenario files (*.yaml) in this folder")
+    groups: dict[Path, str] = {}
+    for path in files:
+        tag = provenance(load_scenario(path).description)
+        groups[path] = f"{tag[0]}:{tag[1]}" if tag else folder.name
+    return groups
+
+
 def _run_experiment(args: argparse.Namespace) -> int:
     from attendant.experiments.attending import ExperimentConfig, run_attending_experiment
 
     if args.subjects < 2:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
+    if sum(x is not None for x in (args.family, args.scenario_dir, args.scenario)) > 1:
+        raise AttendantError("give at most one of --scenario, --family and --scenario-dir")
+    if args.family is not None or args.scenario_dir is not None:
+        return _run_groups(args, cfg)
     paths = _scenarios(args.scenario)
     record_dir = args.out / "recordings" if args.record else None
     summary, results = run_attending_experiment(cfg, args.jobs, paths, _progress, record_dir)
@@ -84,6 +128,40 @@ def _run_experiment(args: argparse.Namespace) -> int:
         "from a standing bystander."
     )
     report = _write(args.out, paths, "Attending experiment", intro, summary, results)
+    print(f"report: {report}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(summary, allow_nan=False))
+    return 0
+
+
+def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
+    """The experiment over generated scenarios (``--family``) or a folder of them (``--scenario-dir``)."""
+    from attendant.experiments.attending import run_attending_experiment
+
+    groups = _family_groups(args.family, args.subjects, args.out) if args.family else _dir_groups(args.scenario_dir)
+    record_dir = args.out / "recordings" if args.record else None
+    summary, results = run_attending_experiment(cfg, args.jobs, [], _progress, record_dir, groups)
+    from attendant.scenarios.generate import provenance
+    from attendant.world.scenario import load_scenario
+
+    seeds: dict[str, list[int]] = {}
+    for path, label in groups.items():
+        tag = provenance(load_scenario(path).description)
+        if tag is not None:
+            seeds.setdefault(label, []).append(tag[2])
+    summary["source"] = {
+        "family": args.family,
+        "scenario_dir": None if args.scenario_dir is None else str(args.scenario_dir),
+        "seeds": seeds,
+    }
+    labels = sorted(set(groups.values()))
+    intro = (
+        f"The attending experiment on {len(groups)} scenario file(s) of {', '.join(labels)}: each file is one "
+        "simulated subject, run as it is with adaptive attendance and without (follow only); paired two-sided "
+        "t-tests per family and split over its files. Every file, with its family, split and seed, is listed "
+        "under Groups and can be opened, edited and rerun (`attendant simulate FILE`)."
+    )
+    report = _write(args.out, list(groups), "Attending experiment on generated scenarios", intro, summary, results)
     print(f"report: {report}", file=sys.stderr)
     if args.json:
         print(json.dumps(summary, allow_nan=False))

@@ -77,17 +77,38 @@ def _jobs(paths: Sequence[Path], cfg: ExperimentConfig, record_dir: Path | None)
     return jobs
 
 
+def _group_jobs(groups: dict[Path, str], cfg: ExperimentConfig, record_dir: Path | None) -> list[_Job]:
+    """One subject per scenario file, run as it is: subject ``k`` is the ``k``-th file of its group."""
+    jobs: list[_Job] = []
+    index: dict[str, int] = {}
+    for path, label in groups.items():
+        scenario = load_scenario(path)
+        k = index[label] = index.get(label, -1) + 1
+        seed = int(np.random.SeedSequence([cfg.seed, k]).generate_state(1)[0])  # the episode's, per subject
+        for adaptive in (True, False):
+            cond = "with" if adaptive else "without"
+            rec = None if record_dir is None else record_dir / f"{scenario.name}_{cond}"
+            jobs.append(_Job(str(path), k, seed, adaptive, scenario, rec))
+    return jobs
+
+
 def run_trials(
     paths: Sequence[Path],
     cfg: ExperimentConfig,
     jobs: int = 1,
     progress: Callable[[int, int, TrialResult], None] | None = None,
     record_dir: Path | None = None,
+    groups: dict[Path, str] | None = None,
 ) -> list[TrialResult]:
-    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as MCAP into ``record_dir``."""
+    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as MCAP into ``record_dir``.
+
+    With ``groups`` (scenario file -> group label, e.g. ``bench:test``), ``paths`` is not used:
+    each file is one subject of its group, run as it is in both conditions.
+    """
     if record_dir is not None:
         record_dir.mkdir(parents=True, exist_ok=True)
-    work = [(job, cfg.trial) for job in _jobs(paths, cfg, record_dir)]
+    planned = _jobs(paths, cfg, record_dir) if groups is None else _group_jobs(groups, cfg, record_dir)
+    work = [(job, cfg.trial) for job in planned]
     results: list[TrialResult] = []
     if jobs <= 1:
         for i, item in enumerate(work):
@@ -104,13 +125,16 @@ def run_trials(
     return results
 
 
-def table_ii(results: Sequence[TrialResult]) -> dict[str, dict[str, dict[str, Any]]]:
-    """Per scenario and measure: Table II's row (means with/without, difference, t, p)."""
+def table_ii(
+    results: Sequence[TrialResult], group_of: dict[str, str] | None = None
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """Per scenario (or per group of ``group_of``: scenario name -> label) and measure: Table II's row."""
+    label = (lambda r: r.scenario) if group_of is None else (lambda r: group_of[r.scenario])
     out: dict[str, dict[str, dict[str, Any]]] = {}
-    for name in sorted({r.scenario for r in results}):
+    for name in sorted({label(r) for r in results}):
         by_subject: dict[bool, dict[int, TrialResult]] = {True: {}, False: {}}
         for r in results:
-            if r.scenario == name:
+            if label(r) == name:
                 by_subject[r.adaptive][r.subject] = r
         subjects = sorted(set(by_subject[True]) & set(by_subject[False]))
         rows: dict[str, dict[str, Any]] = {}
@@ -137,17 +161,44 @@ def _max(values: Sequence[float]) -> float | None:
     return float(max(finite)) if finite else None
 
 
-def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> dict[str, Any]:
+def _outcomes(results: Sequence[TrialResult]) -> dict[str, dict[str, int]]:
+    outcomes: dict[str, dict[str, int]] = {"with": {}, "without": {}}
+    for r in results:
+        cond = outcomes["with" if r.adaptive else "without"]
+        cond[r.outcome] = cond.get(r.outcome, 0) + 1
+    return outcomes
+
+
+def group_summary(results: Sequence[TrialResult], group_of: dict[str, str]) -> dict[str, dict[str, Any]]:
+    """Per group (``family:split``): its scenarios, outcome counts per condition and contacts."""
+    out: dict[str, dict[str, Any]] = {}
+    for label in sorted(set(group_of.values())):
+        mine = [r for r in results if group_of[r.scenario] == label]
+        family, _, split = label.partition(":")
+        out[label] = {
+            "family": family,
+            "split": split or None,
+            "scenarios": sorted({r.scenario for r in mine}),
+            "trials": len(mine),
+            "outcomes": _outcomes(mine),
+            "contacts_with": sum(len(r.contacts) for r in mine if r.adaptive),
+            "contacts_without": sum(len(r.contacts) for r in mine if not r.adaptive),
+        }
+    return out
+
+
+def summarise(
+    results: Sequence[TrialResult], wall_s: float, jobs: int = 1, group_of: dict[str, str] | None = None
+) -> dict[str, Any]:
     """The experiment's JSON: Table II per scenario, collisions, outcomes, and timing.
 
     ``wall_s`` is the whole run's wall time (s) and ``jobs`` how many trials ran at a time;
     ``realtime_factor`` is the simulated time over the trials' own wall time, so with
     ``jobs`` above the number of free cores each trial's share of the machine lowers it.
+    With ``group_of`` (scenario name -> ``family:split``), Table II is per group and
+    ``groups`` gives each group's scenarios and outcome counts.
     """
-    outcomes: dict[str, dict[str, int]] = {"with": {}, "without": {}}
-    for r in results:
-        cond = outcomes["with" if r.adaptive else "without"]
-        cond[r.outcome] = cond.get(r.outcome, 0) + 1
+    outcomes = _outcomes(results)
     adaptive = [r for r in results if r.adaptive]
     latencies = [
         r.recognised_at_s - r.arrived_at_s
@@ -162,8 +213,8 @@ def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> d
     sim_s = sum(r.sim_s for r in results)
     # each trial's first cycle is left out: in a fresh process it loads the compiled kernels (up to 0.2 s)
     cycle = np.concatenate([r.cycle_ms[1:] for r in results]) if results else np.zeros(0)
-    return {
-        "scenarios": table_ii(results),
+    out: dict[str, Any] = {
+        "scenarios": table_ii(results, group_of),
         "collisions": int(sum(r.measures["collisions"] for r in results)),
         "trials": len(results),
         "outcomes": outcomes,
@@ -184,6 +235,9 @@ def summarise(results: Sequence[TrialResult], wall_s: float, jobs: int = 1) -> d
         "wall_s": wall_s,
         "jobs": jobs,
     }
+    if group_of is not None:
+        out["groups"] = group_summary(results, group_of)
+    return out
 
 
 def run_attending_experiment(
@@ -192,9 +246,15 @@ def run_attending_experiment(
     scenario_paths: Sequence[Path] | None = None,
     progress: Callable[[int, int, TrialResult], None] | None = None,
     record_dir: Path | None = None,
+    groups: dict[Path, str] | None = None,
 ) -> tuple[dict[str, Any], list[TrialResult]]:
-    """Run the whole design; the summary JSON and every trial's result (recorded as MCAP into ``record_dir``)."""
+    """Run the whole design; the summary JSON and every trial's result (recorded as MCAP into ``record_dir``).
+
+    ``groups`` (scenario file -> ``family:split``): run each file once as it is, one subject
+    of its group, and summarise per group (:func:`run_trials`).
+    """
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
     start = time.perf_counter()
-    results = run_trials(paths, cfg, jobs, progress, record_dir)
-    return summarise(results, time.perf_counter() - start, jobs), results
+    results = run_trials(paths, cfg, jobs, progress, record_dir, groups)
+    group_of = None if groups is None else {load_scenario(p).name: label for p, label in groups.items()}
+    return summarise(results, time.perf_counter() - start, jobs, group_of), results

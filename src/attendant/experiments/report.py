@@ -82,6 +82,38 @@ def trials_markdown(results: Sequence[TrialResult]) -> str:
     return "\n".join(lines)
 
 
+PLOTS_PER_GROUP = 3
+"""Scenarios of each family and split whose trajectories a report draws (all are in the tables)."""
+
+
+def groups_markdown(groups: dict[str, dict[str, Any]]) -> str:
+    """Per family and split: scenarios, outcome counts with / without adaptation, contacts."""
+    lines = [
+        "| family | split | scenarios | outcomes with | outcomes without | contacts with / without |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for g in groups.values():
+        with_, without = (
+            ", ".join(f"{k} {v}" for k, v in sorted(g["outcomes"][c].items())) or "–" for c in ("with", "without")
+        )
+        lines.append(
+            f"| {g['family']} | {g['split'] or '–'} | {len(g['scenarios'])} | {with_} | {without} "
+            f"| {g['contacts_with']} / {g['contacts_without']} |"
+        )
+    lines.append("")
+    for label, g in groups.items():
+        lines.append(f"- `{label}`: " + ", ".join(f"`{n}`" for n in g["scenarios"]))
+    return "\n".join(lines)
+
+
+def _plotted(summary: dict[str, Any], scenarios: dict[str, Scenario]) -> dict[str, Scenario]:
+    """The scenarios whose trajectories are drawn: all, or the first few of each group."""
+    if not summary.get("groups"):
+        return scenarios
+    keep = {n for g in summary["groups"].values() for n in g["scenarios"][:PLOTS_PER_GROUP]}
+    return {n: sc for n, sc in scenarios.items() if n in keep}
+
+
 def write_report(
     folder: Path,
     title: str,
@@ -130,6 +162,8 @@ def write_report(
     definitions = measure_definitions()
     lines += [f"- `{k}` ({q}, {better} is better): {definitions[k]}" for k, (q, better) in MEASURES.items()]
     lines += [""]
+    if summary.get("groups"):
+        lines += ["## Groups: outcomes per family and split", "", groups_markdown(summary["groups"]), ""]
     if summary.get("scenarios"):
         lines += [
             "## Table II analogue (paired t-tests, with vs without adaptation)",
@@ -137,7 +171,7 @@ def write_report(
             table_markdown(summary["scenarios"]),
         ]
     lines += ["## Trials", "", trials_markdown(results), "", "## Trajectories and waiting positions", ""]
-    for name, scenario in scenarios.items():
+    for name, scenario in _plotted(summary, scenarios).items():
         chosen = [
             r
             for r in results

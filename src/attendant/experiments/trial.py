@@ -1,9 +1,12 @@
 """One attending trial: the full stack driving the simulated robot through a scenario.
 
 The attendant sees only the simulated scans and odometry; the ground truth is logged
-beside it for the measures (:mod:`attendant.experiments.attending_metrics`). A trial ends
-at the scenario's duration, or ``after_seated_s`` after the target sat down, whichever
-comes first, and always with a defined outcome (see :data:`OUTCOMES`).
+beside it for the measures (:mod:`attendant.experiments.attending_metrics`). A trial runs
+the target's whole script: it ends at the scenario's duration, or, for a script that ends
+seated, ``after_seated_s`` after the target sat down for its last sitting (the first for a
+script with one), whichever comes first, and always with a defined outcome (see
+:data:`OUTCOMES`). Each sitting episode is measured on its own (:func:`sitting_episodes`),
+and every contact of the robot is listed (:func:`contact_event`).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from attendant.system.config import MAX_SPEED_MPS, AttendantConfig
 from attendant.system.pipeline import CycleReport
 from attendant.types import FloatArray, HumanState, LockState, Pose2D
 from attendant.validation import require_positive
-from attendant.world.scenario import Scenario
+from attendant.world.scenario import Scenario, Sit
 
 OUTCOMES = {
     "settled": "the target sat and the robot came to rest",
@@ -89,6 +92,8 @@ class TrialResult:
             ``TrialConfig.steady_after_s`` (the robot set off and caught up).
         cycle_ms: ``(T,)`` wall time of each attendant cycle (ms).
         sim_s / wall_s: simulated and wall-clock duration (s).
+        sittings: one entry per time the target sat (:func:`sitting_episodes`).
+        contacts: one entry per contact of the robot (:func:`contact_event`).
     """
 
     scenario: str
@@ -111,6 +116,8 @@ class TrialResult:
     cycle_ms: FloatArray
     sim_s: float
     wall_s: float
+    sittings: tuple[dict[str, Any], ...] = ()
+    contacts: tuple[dict[str, Any], ...] = ()
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready digest (no per-cycle arrays)."""
@@ -141,7 +148,97 @@ class TrialResult:
             "cycle_ms_median": float(np.median(self.cycle_ms)) if self.cycle_ms.size else None,
             "sim_s": self.sim_s,
             "wall_s": self.wall_s,
+            "sittings": [_json_ready(e) for e in self.sittings],
+            "contacts": list(self.contacts),
         }
+
+
+def _json_ready(entry: dict[str, Any]) -> dict[str, Any]:
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in entry.items()}
+
+
+def contact_event(truth: GroundTruth) -> dict[str, Any]:
+    """One contact of the robot at ``truth``: when (s), where (m), with whom, and who was moving (m/s)."""
+    robot_speed = math.hypot(truth.robot_twist.vx_mps, truth.robot_twist.vy_mps)
+    event: dict[str, Any] = {"t_s": truth.stamp_s, "x_m": truth.robot.x_m, "y_m": truth.robot.y_m}
+    if truth.clearance_people_m < 0.0 and truth.people:
+        nearest = min(
+            truth.people, key=lambda p: math.hypot(p.pose.x_m - truth.robot.x_m, p.pose.y_m - truth.robot.y_m)
+        )
+        event.update(
+            {
+                "with": nearest.person_id,
+                "person_speed_mps": math.hypot(*nearest.velocity_xy_mps),
+                "person_state": nearest.state.value,
+            }
+        )
+    else:
+        event["with"] = "obstacle"
+    event["robot_speed_mps"] = robot_speed
+    return event
+
+
+SITTING_MEASURES = ("final_distance_error_m", "final_bearing_error_deg", "screen_in_reach", "settle_time_s")
+"""The measures of :func:`~attendant.experiments.attending_metrics.trial_measures` taken per sitting episode."""
+
+
+def _slice_log(log: TrialLog, lo: int, hi: int) -> TrialLog:
+    return TrialLog(
+        stamps_s=log.stamps_s[lo:hi],
+        robot_xy_m=log.robot_xy_m[lo:hi],
+        target_xy_m=log.target_xy_m[lo:hi],
+        target_yaw_rad=log.target_yaw_rad[lo:hi],
+        target_state=log.target_state[lo:hi],
+        others_xy_m=log.others_xy_m[lo:hi],
+        clearance_m=log.clearance_m[lo:hi],
+        collided=log.collided[lo:hi],
+    )
+
+
+def sitting_episodes(
+    log: TrialLog, states: tuple[HumanState, ...], seat_ids: tuple[str | None, ...], cfg: MetricsConfig
+) -> tuple[dict[str, Any], ...]:
+    """Each time the target sat: its seat, when (s), recognition, and the measures over that episode alone.
+
+    An episode runs from the end of the previous one (or the start) to when the target's hips
+    left the seat (or the end of the trial). ``states`` ``(T,)`` is the attendant's recognised
+    state and ``seat_ids`` ``(T,)`` the seat the target was on, per row of ``log``. Per
+    episode: ``recognised_at_s`` (the attendant's first Sitting in it), the measures of
+    :data:`SITTING_MEASURES` at its end, and, when the target stood up, ``stood_at_s``,
+    ``standing_recognised_after_s`` (until the attendant left Sitting) and
+    ``robot_moved_after_s`` (until the robot moved on, over 0.1 m from where it waited).
+    """
+    seated = np.array([s is HumanState.SITTING for s in log.target_state], dtype=bool)
+    edges = np.diff(seated.astype(np.int8), prepend=0, append=0)
+    starts, ends = np.nonzero(edges > 0)[0], np.nonzero(edges < 0)[0]
+    out: list[dict[str, Any]] = []
+    lo = 0
+    for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        hi = len(log.stamps_s) if k == len(starts) - 1 or b >= len(log.stamps_s) else int(b)
+        window = _slice_log(log, lo, hi)
+        measures = trial_measures(window, cfg)
+        sitting = [i for i in range(lo, hi) if states[i] is HumanState.SITTING]
+        entry: dict[str, Any] = {
+            "seat_id": seat_ids[a],
+            "sat_at_s": float(log.stamps_s[a]),
+            "recognised_at_s": float(log.stamps_s[sitting[0]]) if sitting else None,
+            **{m: measures[m] for m in SITTING_MEASURES},
+            "stood_at_s": None,
+            "standing_recognised_after_s": None,
+            "robot_moved_after_s": None,
+        }
+        if b < len(log.stamps_s):
+            t_up = float(log.stamps_s[b])
+            entry["stood_at_s"] = t_up
+            later = [i for i in range(b, len(states)) if states[i] is not HumanState.SITTING]
+            if sitting and later:
+                entry["standing_recognised_after_s"] = float(log.stamps_s[later[0]]) - t_up
+            moved = np.nonzero(np.hypot(*(log.robot_xy_m[b:] - log.robot_xy_m[b]).T) > 0.1)[0]
+            if moved.size:
+                entry["robot_moved_after_s"] = float(log.stamps_s[b + int(moved[0])]) - t_up
+        out.append(entry)
+        lo = hi
+    return tuple(out)
 
 
 def _target_xy(truth: GroundTruth) -> tuple[FloatArray, float]:
@@ -204,6 +301,12 @@ def run_trial(
     waiting: WaitingPosition | None = None
     waiting_scene: tuple[Pose2D, tuple[Pose2D, ...], Pose2D] | None = None
     recorder = _open_recording(record, scenario) if record is not None else None
+    sits = sum(isinstance(a, Sit) for a in scenario.target.script)
+    ends_seated = scenario.final_target_pose() is not None
+    seat_ids: list[str | None] = []
+    contacts: list[dict[str, Any]] = []
+    seated_since: float | None = None
+    sittings_begun = 0
     wall0 = time.perf_counter()
     steps = round(scenario.duration_s / env.dt_s)
     for _ in range(steps):
@@ -222,7 +325,11 @@ def run_trial(
         rows["state"].append(truth.target.state)
         rows["others"].append([(p.pose.x_m, p.pose.y_m) for p in truth.people if not p.is_target])
         rows["clear"].append(min(truth.clearance_map_m, truth.clearance_seats_m))
-        rows["hit"].append(bool(truth.robot_collision or truth.clearance_people_m < 0.0))
+        hit = bool(truth.robot_collision or truth.clearance_people_m < 0.0)
+        if hit and not (rows["hit"] and rows["hit"][-1]):
+            contacts.append(contact_event(truth))
+        rows["hit"].append(hit)
+        seat_ids.append(truth.target.seat_id)
         pose = report.robot_pose or Pose2D(math.nan, math.nan)
         est.append((pose.x_m, pose.y_m))
         states.append(report.state)
@@ -237,7 +344,15 @@ def run_trial(
             sat_at = truth.stamp_s
         if recognised_at is None and report.state is HumanState.SITTING:
             recognised_at = report.stamp_s
-        if sat_at is not None and truth.stamp_s - sat_at >= cfg.after_seated_s:
+        if truth.target.state is HumanState.SITTING:
+            if seated_since is None:
+                seated_since = truth.stamp_s
+                sittings_begun += 1
+        else:
+            seated_since = None
+        # the whole script: a script ending seated ends after_seated_s into its last sitting
+        last_sitting = ends_seated and sittings_begun >= sits and seated_since is not None
+        if last_sitting and seated_since is not None and truth.stamp_s - seated_since >= cfg.after_seated_s:
             break
     wall = time.perf_counter() - wall0
     if recorder is not None:
@@ -293,4 +408,6 @@ def run_trial(
         cycle_ms=np.asarray(cycle_ms, dtype=np.float64),
         sim_s=float(log.stamps_s[-1]) if log.stamps_s.size else 0.0,
         wall_s=wall,
+        sittings=sitting_episodes(log, tuple(states), tuple(seat_ids), cfg.metrics),
+        contacts=tuple(contacts),
     )
