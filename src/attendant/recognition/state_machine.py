@@ -19,12 +19,17 @@ evidence is complete: a missing or coasting frame, or a NaN feature, never cause
   last frame is within ``max_sit_distance_m`` of a seat.
 - stood up (from SITTING): the last frame is at least ``walk_speed_mps`` fast and its
   distance to the seat sat on has grown by ``leave_distance_m`` over the window.
+- rising (from SITTING to STANDING, :meth:`StateMachine.rise`): the torso seen at waist
+  height moved off where it sat (:mod:`attendant.system.rising`), before the legs move.
+  For ``resit_block_s`` after it no sitting is recognised: a person who has just stood up
+  is slow and next to the seat, like one about to sit.
 
 Every transition is logged with its time, the rule that fired and the numbers it saw.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -61,6 +66,7 @@ class StateMachineConfig:
             are 0.2 m in front of it and 0.55 m to the side of the centre.
         start_frames: consecutive measured frames (one per :meth:`StateMachine.update`) at
             walking speed that take INITIAL to WALKING without a full window.
+        resit_block_s: after a rise, no sitting is recognised for this long (s).
     """
 
     recognizer: RecognizerConfig = field(default_factory=RecognizerConfig)
@@ -73,6 +79,7 @@ class StateMachineConfig:
     dwell_sit_s: float = 3.0
     dwell_max_distance_m: float = 0.8
     start_frames: int = 1
+    resit_block_s: float = 4.0
 
     def __post_init__(self) -> None:
         if self.sit_windows < 1:
@@ -120,11 +127,20 @@ class StateMachine:
         self._log: list[Transition] = []
         self._dwell_since_s: float | None = None
         self._fast_frames = 0
+        self._rose_at_s = -math.inf
 
     @property
     def transitions(self) -> tuple[Transition, ...]:
         """Every transition so far, oldest first."""
         return tuple(self._log)
+
+    def rise(self, stamp_s: float, torso_shift_m: float) -> HumanState:
+        """The seated target's torso moved ``torso_shift_m`` off where it sat: SITTING -> STANDING."""
+        if self.state is HumanState.SITTING:
+            self._go(stamp_s, HumanState.STANDING, "rising", {"torso_shift_m": torso_shift_m})
+            self._rose_at_s = stamp_s
+            self._dwell_since_s = None
+        return self.state
 
     def update(self, stamp_s: float, track: Track | None, seats: Sequence[Seat]) -> HumanState:
         """One control cycle: the target's track (map frame; None when not seen) and the seats."""
@@ -169,7 +185,8 @@ class StateMachine:
                     {"speed_mps": float(speeds[-1]), "distance_growth_m": growth, "seat_distance_m": float(dists[-1])},
                 )
             return
-        if score.sit_streak >= cfg.sit_windows:
+        just_rose = score.stamp_s - self._rose_at_s < cfg.resit_block_s
+        if score.sit_streak >= cfg.sit_windows and not just_rose:
             self._go(
                 score.stamp_s,
                 HumanState.SITTING,
@@ -191,7 +208,12 @@ class StateMachine:
                 self._go(score.stamp_s, HumanState.STANDING, "stopped", evidence)
         elif self.state is HumanState.STANDING and moving:
             self._go(score.stamp_s, HumanState.WALKING, "moving", evidence)
-        if self.state is HumanState.STANDING and stopped and float(dists[-1]) <= cfg.dwell_max_distance_m:
+        if (
+            self.state is HumanState.STANDING
+            and stopped
+            and float(dists[-1]) <= cfg.dwell_max_distance_m
+            and not just_rose
+        ):
             if self._dwell_since_s is None:
                 self._dwell_since_s = score.stamp_s
             elif score.stamp_s - self._dwell_since_s >= cfg.dwell_sit_s:

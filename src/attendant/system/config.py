@@ -27,8 +27,10 @@ from attendant.navigation.planner import PlannerConfig
 from attendant.navigation.pursuit import PursuitConfig
 from attendant.perception.detector import PeopleDetectorConfig
 from attendant.recognition.state_machine import StateMachineConfig
+from attendant.system.rising import RiseConfig
 from attendant.system.safety import SeparationConfig
 from attendant.system.watchdog import WatchdogConfig
+from attendant.system.yielding import YieldConfig
 from attendant.tracking.lock import LockConfig
 from attendant.tracking.motion import MotionConfig
 from attendant.tracking.tracker import TrackerConfig
@@ -88,7 +90,7 @@ class AttendantConfig:
             (the separation rule reads that velocity).
         pursuit: while following, the follow goal is pursued directly (the person's velocity
             plus a correction) when it is near and the way to it is clear; the planner otherwise.
-        watchdog, separation, detector, lock, state_machine, follow, waiting, mcl, planner,
+        watchdog, separation, yielding, rising, detector, lock, state_machine, follow, waiting, mcl, planner,
         controller: each stage's own configuration. The planner keeps 0.15 m between the
             robot's footprint and the map (tracking errors of up to 0.1 m were measured when the
             robot brakes while turning), and the waiting-position search inflates obstacles by
@@ -121,6 +123,8 @@ class AttendantConfig:
     localize: bool = True
     watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
     separation: SeparationConfig = field(default_factory=SeparationConfig)
+    yielding: YieldConfig = field(default_factory=YieldConfig)
+    rising: RiseConfig = field(default_factory=RiseConfig)
     detector: PeopleDetectorConfig = field(default_factory=PeopleDetectorConfig)
     tracker: TrackerConfig = field(
         default_factory=lambda: TrackerConfig(motion=MotionConfig(accel_std_mps2=1.5), fixed_frame_id="map")

@@ -43,9 +43,11 @@ from attendant.navigation.trajectory import Trajectory
 from attendant.perception.detector import PeopleDetector
 from attendant.recognition.state_machine import StateMachine
 from attendant.system.config import AttendantConfig
+from attendant.system.rising import RiseMonitor, waist_points
 from attendant.system.safety import SeatedTimer, limit_closing_speed, limit_speed_to_points, retreat_velocity
 from attendant.system.scan_points import far_from, scan_points_map
 from attendant.system.watchdog import Reaction, SensorHealth
+from attendant.system.yielding import Yield, stand_aside, yield_velocity
 from attendant.tracking.lock import TargetLock
 from attendant.tracking.tracker import PeopleTracker
 from attendant.types import (
@@ -218,6 +220,13 @@ class Attendant:
         self._seated = SeatedTimer(config.separation)
         self._arrived_at: Pose2D | None = None
         self.health = SensorHealth(config.watchdog)
+        self._rise = RiseMonitor(config.rising)
+        self._rose_at_s = -math.inf
+        self._settled = False  # the target counts as seated for the separation rule
+        self._walked_dir: FloatArray | None = None  # the target's last walking direction (unit, map frame)
+        self._yield_sides: dict[
+            int, tuple[float, float, float]
+        ] = {}  # track -> (direction stepped off their path, when)
 
     @property
     def state(self) -> HumanState:
@@ -256,11 +265,33 @@ class Attendant:
         if self._decided is None or stamp_s - self._decided.stamp_s >= self.config.decide_period_s - 1e-9:
             self._decided = self._decide(stamp_s, pose, scans)
         d = self._decided
+        self._watch_rise(stamp_s, pose, scans, d.target)
         if d.lock is LockState.LOST or d.target is None:
             self._trajectory = None
             self._last_cmd = STOP
             return self._report(stamp_s, STOP, pose, d.tracks, d.target, d.lock, d.action, None, "target lost")
         frame = _Frame(stamp_s, dt_s, pose, odometry, d.target, self._planning_people(pose, d.tracks), d.tracks, scans)
+        if d.action is ActionKind.FOLLOW and self._coming_back(pose, d.target):
+            # the target turned back towards the robot: "behind them" is now past them; let
+            # them pass (the safety layer steps aside), then follow again
+            self._trajectory = None
+            self._plan_goal = None
+            cmd, stopped_by = self._guard(STOP, "letting the target pass", frame)
+            return CycleReport(
+                stamp_s,
+                cmd,
+                pose,
+                d.tracks,
+                d.target,
+                d.lock,
+                self._state,
+                ActionKind.HOLD,
+                None,
+                None,
+                self._memory.waiting,
+                stopped_by,
+                "letting the target pass",
+            )
         pursued = self._pursue(frame, d.stamp_s, d.goal) if d.action is ActionKind.FOLLOW else None
         if pursued is not None:
             cmd, stopped_by = pursued
@@ -493,13 +524,27 @@ class Attendant:
         pose, target = frame.pose, frame.target
         nearby = [t for t in frame.tracks if t.track_id != target.track_id] + [target]
         settled = self._seated.update(self._last_stamp_s, target.speed_mps, self._state is HumanState.SITTING)
+        self._settled = settled
         seated = frozenset({target.track_id}) if settled else frozenset()
-        rx, ry = retreat_velocity(pose, nearby, sep, seated)
-        if rx or ry:
-            c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-            cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
-            reason = "backing off from a person"
-        twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated)
+        c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        escape = self._yield(pose, nearby, seated)
+        if not escape.active and not seated:
+            escape = self._aside(pose, target)
+        if escape.active:
+            # someone walks into the robot's place: step aside (or stop if there is no way out)
+            cmd = Twist2D(c * escape.vx_mps + s * escape.vy_mps, -s * escape.vx_mps + c * escape.vy_mps, cmd.wz_radps)
+            reason = escape.reason
+        else:
+            rx, ry = retreat_velocity(pose, nearby, sep, seated)
+            if self._last_stamp_s - self._rose_at_s <= self.config.rising.make_room_s:
+                # the target is rising: make room at once, back to the hold distance
+                qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
+                rx, ry = (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
+            if rx or ry:
+                cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
+                reason = "backing off from a person"
+        hold = frozenset() if self._state is HumanState.SITTING else frozenset({target.track_id})
+        twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated, hold)
         if frame.scans:
             # whatever the plan, the tracking error or the retreat: never into a wall or a chair
             # (registered seats count too: a seat board between the two scan heights is invisible);
@@ -518,6 +563,78 @@ class Attendant:
         if not reason and slowed:
             reason = "slowed for a person"
         return twist, reason
+
+    def _watch_rise(self, stamp_s: float, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None) -> None:
+        """While the target counts as seated, watch their torso for rising (:mod:`attendant.system.rising`).
+
+        A rise moves the state machine to STANDING at once (logged with the torso's shift),
+        and for ``rising.make_room_s`` the robot keeps the hold distance from them.
+        """
+        sm, cfg = self.state_machine, self.config.rising
+        seat = next((x for x in self.seats if sm is not None and x.seat_id == sm.seat_id), None)
+        if sm is None or target is None or seat is None or not self._settled or sm.state is not HumanState.SITTING:
+            self._rise.reset()
+            return
+        points = waist_points(scans, pose, cfg.waist_min_height_m)
+        legs, robot = np.array([target.x_m, target.y_m]), np.array([pose.x_m, pose.y_m])
+        shift = self._rise.update(stamp_s, legs, seat.pose.yaw_rad, points, robot)
+        if shift is not None and shift >= cfg.shift_m:
+            self._state = sm.rise(stamp_s, shift)
+            self._rose_at_s = stamp_s
+            self._settled = False
+            self._rise.reset()
+
+    def _coming_back(self, pose: Pose2D, target: Track) -> bool:
+        """Whether the target walks towards the robot (at ``yielding.min_speed_mps`` or faster) from
+        within ``yielding.near_m + follow distance``: following would lead the robot through them."""
+        dx, dy = pose.x_m - target.x_m, pose.y_m - target.y_m
+        d = math.hypot(dx, dy)
+        reach = self.config.yielding.near_m + self.config.follow.distance_m
+        if not math.isfinite(d) or d < 1e-6 or d > reach:
+            return False
+        towards = (target.vx_mps * dx + target.vy_mps * dy) / d
+        return math.isfinite(towards) and towards >= self.config.yielding.min_speed_mps * 2.0
+
+    def _yield(self, pose: Pose2D, people: Sequence[Track], seated: frozenset[int]) -> Yield:
+        """The escape from a person walking into the robot's place (:mod:`attendant.system.yielding`).
+
+        Every track counts (one coasting through a stride's occlusion too), a settled seated
+        target does not.
+        """
+        seen = [t for t in people if t.track_id not in seated]
+        xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
+        v = np.array([[t.vx_mps, t.vy_mps] for t in seen]).reshape(-1, 2)
+        now = self._last_stamp_s
+        memory = self.config.yielding.side_memory_s
+        self._yield_sides = {k: m for k, m in self._yield_sides.items() if now - m[2] <= memory}
+        none = (0.0, 0.0, now)
+        preferred = np.array([self._yield_sides.get(t.track_id, none)[:2] for t in seen]).reshape(-1, 2)
+        robot = np.array([pose.x_m, pose.y_m])
+        escape = yield_velocity(robot, xy, v, self.nav_grid.clearance_m, self.config.yielding, preferred)
+        if escape.active and (escape.away_x or escape.away_y):
+            self._yield_sides[seen[escape.person].track_id] = (escape.away_x, escape.away_y, now)
+        return escape
+
+    def _aside(self, pose: Pose2D, target: Track) -> Yield:
+        """Stand off a stopped target's line of walking (:func:`~attendant.system.yielding.stand_aside`)."""
+        speed, cfg = target.speed_mps, self.config.yielding
+        if not math.isfinite(speed):
+            return Yield()
+        if speed >= cfg.walking_mps:
+            self._walked_dir = np.array([target.vx_mps, target.vy_mps]) / speed
+        if speed >= cfg.stopped_mps:
+            return Yield()
+        if self._walked_dir is None or self._state is HumanState.SITTING:
+            return Yield()
+        robot, at = np.array([pose.x_m, pose.y_m]), np.array([target.x_m, target.y_m])
+        aside = stand_aside(robot, at, self._walked_dir, self.nav_grid.clearance_m, self.config.yielding)
+        rel = robot - at
+        lateral = float(self._walked_dir[0] * rel[1] - self._walked_dir[1] * rel[0])
+        if aside.active or abs(lateral) > 0.05:
+            # the side of the target's line the robot stands on: the side to step to if they walk back
+            side = np.array([-self._walked_dir[1], self._walked_dir[0]]) * (1.0 if lateral >= 0.0 else -1.0)
+            self._yield_sides[target.track_id] = (float(side[0]), float(side[1]), self._last_stamp_s)
+        return aside
 
     def _lead(self, goal: Pose2D | None, target: Track | None) -> Pose2D | None:
         """The follow goal moved ahead along the target's velocity by its braking distance.

@@ -49,6 +49,10 @@ class SeparationConfig:
         retreat_gain_per_s: how fast the robot backs off per metre of lost separation (1/s).
         retreat_max_mps: the fastest it backs off (m/s).
         retreat_lookahead_s: how far ahead a person's approach is extrapolated (s).
+        hold_m: the distance (centre to centre) the robot never closes below by its own motion
+            towards a person in ``hold_ids`` of :func:`limit_closing_speed` who is not walking
+            away from it (the paper's hold rule for the target, 1.0 m, made a safety rule).
+        walking_away_mps: a person moving away from the robot at least this fast is walking away (m/s).
         obstacle_gap_m: the gap to any scan point (wall, furniture) the robot's footprint can
             always stop short of (m).
         obstacle_window_m: blocked map and seat cells this close (in x and y) are checked
@@ -65,6 +69,8 @@ class SeparationConfig:
     retreat_gain_per_s: float = 2.0
     retreat_max_mps: float = 0.8
     retreat_lookahead_s: float = 0.6
+    hold_m: float = 1.0
+    walking_away_mps: float = 0.2
     obstacle_gap_m: float = 0.05
     obstacle_window_m: float = 0.8
 
@@ -111,8 +117,13 @@ def limit_closing_speed(
     people: Sequence[Track],
     cfg: SeparationConfig,
     seated_ids: frozenset[int] = frozenset(),
+    hold_ids: frozenset[int] = frozenset(),
 ) -> tuple[Twist2D, bool]:
-    """``cmd`` (base frame) with its speed towards each person limited; and whether it was cut."""
+    """``cmd`` (base frame) with its speed towards each person limited; and whether it was cut.
+
+    ``d_min`` is ``seated_separation_m`` for people in ``seated_ids``, ``hold_m`` for people
+    in ``hold_ids`` who are not walking away, else ``min_separation_m``.
+    """
     c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
     vx = c * cmd.vx_mps - s * cmd.vy_mps
     vy = s * cmd.vx_mps + c * cmd.vy_mps
@@ -130,6 +141,8 @@ def limit_closing_speed(
         measured = not person.coasting and math.isfinite(person.vx_mps + person.vy_mps)
         away = max(0.0, person.vx_mps * ux + person.vy_mps * uy) if measured else 0.0
         d_min = cfg.seated_separation_m if person.track_id in seated_ids else cfg.min_separation_m
+        if person.track_id in hold_ids and person.track_id not in seated_ids and away < cfg.walking_away_mps:
+            d_min = max(d_min, cfg.hold_m)
         room = d - d_min + away**2 / (2.0 * cfg.human_brake_mps2)
         allowed = math.sqrt(2.0 * cfg.robot_brake_mps2 * max(0.0, room))
         if closing > allowed:
