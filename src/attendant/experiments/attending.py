@@ -216,6 +216,8 @@ def summarise(
     out: dict[str, Any] = {
         "scenarios": table_ii(results, group_of),
         "collisions": int(sum(r.measures["collisions"] for r in results)),
+        "contacts_robot_at_fault": int(sum(r.measures.get("contacts_robot_at_fault", 0.0) for r in results)),
+        "contacts_person_into_robot": int(sum(r.measures.get("contacts_person_into_robot", 0.0) for r in results)),
         "trials": len(results),
         "outcomes": outcomes,
         "follow_distance_m_median": _median([r.follow_distance_m for r in results]),

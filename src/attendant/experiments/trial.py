@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -157,23 +159,53 @@ def _json_ready(entry: dict[str, Any]) -> dict[str, Any]:
     return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in entry.items()}
 
 
-def contact_event(truth: GroundTruth) -> dict[str, Any]:
-    """One contact of the robot at ``truth``: when (s), where (m), with whom, and who was moving (m/s)."""
+FAULT_WINDOW_S = 0.5
+"""A contact is the robot's fault when it moved towards the person within this long before it (s)."""
+
+FAULT_SPEED_MPS = 0.05
+"""Moving towards the person faster than this (m/s) counts as moving towards them."""
+
+
+def map_velocity(truth: GroundTruth) -> tuple[float, float]:
+    """The robot's true velocity in the map frame (m/s)."""
+    c, s = math.cos(truth.robot.yaw_rad), math.sin(truth.robot.yaw_rad)
+    tw = truth.robot_twist
+    return c * tw.vx_mps - s * tw.vy_mps, s * tw.vx_mps + c * tw.vy_mps
+
+
+def contact_event(truth: GroundTruth, recent: Sequence[GroundTruth] = ()) -> dict[str, Any]:
+    """One contact of the robot at ``truth``: when (s), where (m), with whom, who was moving (m/s), and whose fault.
+
+    ``fault`` is ``"robot"`` when, in ``recent`` (the ground truth of the last
+    :data:`FAULT_WINDOW_S`, this step included), the robot moved towards the person it touched
+    faster than :data:`FAULT_SPEED_MPS` (``robot_towards_mps`` is the fastest it did), else
+    ``"person"``: the robot was at rest or moving away and the person walked into it. A
+    contact with an obstacle is always the robot's.
+    """
     robot_speed = math.hypot(truth.robot_twist.vx_mps, truth.robot_twist.vy_mps)
     event: dict[str, Any] = {"t_s": truth.stamp_s, "x_m": truth.robot.x_m, "y_m": truth.robot.y_m}
     if truth.clearance_people_m < 0.0 and truth.people:
         nearest = min(
             truth.people, key=lambda p: math.hypot(p.pose.x_m - truth.robot.x_m, p.pose.y_m - truth.robot.y_m)
         )
+        towards = -math.inf
+        for past in (*recent, truth):
+            dx, dy = nearest.pose.x_m - past.robot.x_m, nearest.pose.y_m - past.robot.y_m
+            d = math.hypot(dx, dy)
+            if d > 1e-9:
+                vx, vy = map_velocity(past)
+                towards = max(towards, (vx * dx + vy * dy) / d)
         event.update(
             {
                 "with": nearest.person_id,
                 "person_speed_mps": math.hypot(*nearest.velocity_xy_mps),
                 "person_state": nearest.state.value,
+                "robot_towards_mps": towards,
+                "fault": "robot" if towards > FAULT_SPEED_MPS else "person",
             }
         )
     else:
-        event["with"] = "obstacle"
+        event.update({"with": "obstacle", "fault": "robot"})
     event["robot_speed_mps"] = robot_speed
     return event
 
@@ -305,6 +337,7 @@ def run_trial(
     ends_seated = scenario.final_target_pose() is not None
     seat_ids: list[str | None] = []
     contacts: list[dict[str, Any]] = []
+    recent: deque[GroundTruth] = deque()
     seated_since: float | None = None
     sittings_begun = 0
     wall0 = time.perf_counter()
@@ -325,9 +358,12 @@ def run_trial(
         rows["state"].append(truth.target.state)
         rows["others"].append([(p.pose.x_m, p.pose.y_m) for p in truth.people if not p.is_target])
         rows["clear"].append(min(truth.clearance_map_m, truth.clearance_seats_m))
+        recent.append(truth)
+        while recent and truth.stamp_s - recent[0].stamp_s > FAULT_WINDOW_S:
+            recent.popleft()
         hit = bool(truth.robot_collision or truth.clearance_people_m < 0.0)
         if hit and not (rows["hit"] and rows["hit"][-1]):
-            contacts.append(contact_event(truth))
+            contacts.append(contact_event(truth, tuple(recent)))
         rows["hit"].append(hit)
         seat_ids.append(truth.target.seat_id)
         pose = report.robot_pose or Pose2D(math.nan, math.nan)
@@ -368,6 +404,8 @@ def run_trial(
         collided=np.asarray(rows["hit"], dtype=bool),
     )
     measures = trial_measures(log, cfg.metrics)
+    measures["contacts_robot_at_fault"] = float(sum(c["fault"] == "robot" for c in contacts))
+    measures["contacts_person_into_robot"] = float(sum(c["fault"] == "person" for c in contacts))
     walking = np.array([state is HumanState.WALKING for state in log.target_state], dtype=bool)
     walking_d = np.hypot(*(log.robot_xy_m - log.target_xy_m)[walking].T)
     moving = bool(np.hypot(*(log.robot_xy_m[-1] - log.robot_xy_m[-min(len(log.robot_xy_m), 40)])) > 0.05)

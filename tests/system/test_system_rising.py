@@ -1,0 +1,67 @@
+"""Seeing a seated person rise from the torso at waist height."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from attendant.recognition.hcrf import HCRF
+from attendant.recognition.state_machine import StateMachine, StateMachineConfig
+from attendant.system.rising import RiseConfig, RiseMonitor, waist_points
+from attendant.types import HumanState, LaserScan, Pose2D
+
+CFG = RiseConfig()
+LEGS = np.array([0.0, 0.0])
+SEAT_YAW = 0.0  # the seat faces +x: the torso sits behind the legs, at -x
+
+
+def _torso(shift_m: float) -> np.ndarray:
+    """Waist points on the front of a torso whose centre is 0.3 m behind the legs, moved forward by ``shift_m``."""
+    a = np.linspace(-1.0, 1.0, 12)
+    centre = np.array([-0.3 + shift_m, 0.0])
+    return centre + 0.15 * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
+def test_a_torso_moving_forward_is_rising_and_a_still_one_is_not() -> None:
+    monitor = RiseMonitor(CFG)
+    robot = np.array([0.5, 0.5])
+    shifts = []
+    for k in range(60):  # 0.5 s of baseline, then 1 s still
+        shifts.append(monitor.update(k * 0.025, LEGS, SEAT_YAW, _torso(0.0), robot))
+    assert all(s is None for s in shifts[:20]) and max(s for s in shifts[21:] if s is not None) < 1e-9
+    rising = [monitor.update(1.5 + k * 0.025, LEGS, SEAT_YAW, _torso(0.02 * k), robot) for k in range(10)]
+    first = next(k for k, s in enumerate(rising) if s is not None and s >= CFG.shift_m)
+    assert first == 4  # 0.08 m forward
+
+
+def test_the_robot_moving_starts_a_new_baseline_and_too_few_points_say_nothing() -> None:
+    monitor = RiseMonitor(CFG)
+    for k in range(30):
+        monitor.update(k * 0.025, LEGS, SEAT_YAW, _torso(0.0), np.array([0.5, 0.5]))
+    # the robot moved 0.1 m: what it sees of the torso changes; no verdict until a new baseline
+    assert monitor.update(1.0, LEGS, SEAT_YAW, _torso(0.1), np.array([0.6, 0.5])) is None
+    assert monitor.update(1.1, LEGS, SEAT_YAW, _torso(0.1)[:2], np.array([0.6, 0.5])) is None
+
+
+def test_waist_points_come_from_high_mounted_scans_only() -> None:
+    ranges = np.full(3, 1.0)
+    low = LaserScan(0.0, "shin", -0.1, 0.1, 0.1, 30.0, ranges, mount=Pose2D(0.0, 0.0), height_m=0.3)
+    high = LaserScan(0.0, "waist", -0.1, 0.1, 0.1, 30.0, ranges, mount=Pose2D(0.2, 0.0), height_m=0.95)
+    pts = waist_points([low, high], Pose2D(1.0, 0.0, math.pi / 2), CFG.waist_min_height_m)
+    assert pts.shape == (3, 2)
+    assert pts[1] == pytest.approx([1.0, 1.2])  # 0.2 m mount + 1 m range, turned to +y
+
+
+def test_rise_takes_sitting_to_standing_with_its_evidence_and_blocks_resitting() -> None:
+    x = np.zeros((4, 5, 3))
+    model = HCRF(num_hidden=2, n_restarts=1, max_iter=2).fit(
+        x + np.arange(4)[:, None, None], np.array(["sit", "pass_by"] * 2)
+    )
+    machine = StateMachine(model, StateMachineConfig())
+    assert machine.rise(1.0, 0.1) is HumanState.INITIAL  # only from SITTING
+    machine.state = HumanState.SITTING
+    assert machine.rise(2.0, 0.11) is HumanState.STANDING
+    last = machine.transitions[-1]
+    assert last.reason == "rising" and last.evidence == {"torso_shift_m": 0.11}
