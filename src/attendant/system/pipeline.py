@@ -223,7 +223,10 @@ class Attendant:
         self._rise = RiseMonitor(config.rising)
         self._rose_at_s = -math.inf
         self._settled = False  # the target counts as seated for the separation rule
-        self._walked_dir: FloatArray | None = None  # the target's last walking direction (unit, map frame)
+        self._walked_dir: FloatArray | None = None
+        self._stopped_since_s: float | None = (
+            None  # when the target last stopped  # the target's last walking direction (unit, map frame)
+        )
         self._yield_sides: dict[
             int, tuple[float, float, float]
         ] = {}  # track -> (direction stepped off their path, when)
@@ -585,7 +588,7 @@ class Attendant:
             self._rise.reset()
 
     def _coming_back(self, pose: Pose2D, target: Track) -> bool:
-        """Whether the target walks towards the robot (at ``yielding.min_speed_mps`` or faster) from
+        """Whether the target walks towards the robot (at ``yielding.walking_mps`` or faster) from
         within ``yielding.near_m + follow distance``: following would lead the robot through them."""
         dx, dy = pose.x_m - target.x_m, pose.y_m - target.y_m
         d = math.hypot(dx, dy)
@@ -593,7 +596,7 @@ class Attendant:
         if not math.isfinite(d) or d < 1e-6 or d > reach:
             return False
         towards = (target.vx_mps * dx + target.vy_mps * dy) / d
-        return math.isfinite(towards) and towards >= self.config.yielding.min_speed_mps * 2.0
+        return math.isfinite(towards) and towards >= self.config.yielding.walking_mps
 
     def _yield(self, pose: Pose2D, people: Sequence[Track], seated: frozenset[int]) -> Yield:
         """The escape from a person walking into the robot's place (:mod:`attendant.system.yielding`).
@@ -623,8 +626,12 @@ class Attendant:
         if speed >= cfg.walking_mps:
             self._walked_dir = np.array([target.vx_mps, target.vy_mps]) / speed
         if speed >= cfg.stopped_mps:
+            self._stopped_since_s = None
             return Yield()
-        if self._walked_dir is None or self._state is HumanState.SITTING:
+        if self._stopped_since_s is None:
+            self._stopped_since_s = self._last_stamp_s
+        recent = self._last_stamp_s - self._stopped_since_s <= cfg.aside_window_s
+        if self._walked_dir is None or self._state is HumanState.SITTING or not recent:
             return Yield()
         robot, at = np.array([pose.x_m, pose.y_m]), np.array([target.x_m, target.y_m])
         aside = stand_aside(robot, at, self._walked_dir, self.nav_grid.clearance_m, self.config.yielding)

@@ -8,8 +8,8 @@ walking at ``min_speed_mps`` or faster, at position ``p`` with velocity ``v`` (s
 direction ``u``), the robot at ``r`` is on their path when, with both at constant velocity
 and the robot standing,
 
-    along = (r - p) . u  >  -clear_m            (the robot is not behind them)
-    t_ca  = max(0, along) / s  <=  horizon_s      (they reach it soon, or along <= near_m)
+    along = (r - p) . u  >  0                   (the robot is ahead of them)
+    t_ca  = along / s  <=  horizon_s              (they reach it soon, or along <= near_m)
     d_ca  = |cross(u, r - p)|  <  clear_m         (and pass closer than ``clear_m``)
 
 The most urgent such person (smallest ``t_ca``) sets the escape: sideways, along the
@@ -56,6 +56,9 @@ class YieldConfig:
             along, makes the robot stand aside (:func:`stand_aside`) (m).
         aside_m: how far off that line the robot stands (m).
         aside_speed_mps: how fast it moves there (m/s).
+        aside_window_s: the robot stands aside only this long after the target stopped (s): one
+            who stays stopped is staying (they sat down, or talk to someone), and a robot that
+            kept stepping off their line would never come to rest behind them.
         walking_mps: a target at least this fast is walking: their direction is the line (m/s).
         stopped_mps: a target slower than this has stopped (m/s; a standing person's tracked
             velocity jitters by about 0.1 m/s).
@@ -72,6 +75,7 @@ class YieldConfig:
     aside_range_m: float = 1.8
     aside_m: float = 0.6
     aside_speed_mps: float = 0.5
+    aside_window_s: float = 2.5
     walking_mps: float = 0.5
     stopped_mps: float = 0.3
 
@@ -134,10 +138,10 @@ def yield_velocity(
         rel = r - p[i]
         along = float(rel @ u)
         lateral = float(u[0] * rel[1] - u[1] * rel[0])  # > 0: the robot is on the person's left
-        if along <= -cfg.clear_m:
-            continue  # they walk away from the robot
-        t_ca = max(0.0, along) / s
-        d_ca = abs(lateral) if along > 0.0 else float(np.hypot(*rel))
+        if along <= 0.0:
+            continue  # the robot is beside or behind them: not on their path (the separation rule covers it)
+        t_ca = along / s
+        d_ca = abs(lateral)
         if d_ca >= cfg.clear_m or (t_ca > cfg.horizon_s and along > cfg.near_m):
             continue
         if best is None or t_ca < best[0]:
