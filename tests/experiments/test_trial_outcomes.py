@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from attendant.experiments.attending import summarise
-from attendant.experiments.trial import OUTCOMES, TrialConfig, run_trial
+from attendant.experiments.trial import TrialConfig, run_trial
 from attendant.recognition import load_default_model
 from attendant.types import Pose2D
 from attendant.world.grid import FREE, OCCUPIED, OccupancyGrid, save_map
@@ -55,7 +55,6 @@ def test_a_bystander_blocking_the_only_way_stops_the_robot_safely(tmp_path: Path
         "others: [{id: blocker, start: {x_m: 4.5, y_m: 1.15}, script: [{stand: {}}]}]\n"
     )
     result = run_trial(load_scenario(scenario), 4, False, None, TrialConfig())
-    assert result.outcome in OUTCOMES
     assert result.outcome == "target_never_sat"
     assert result.measures["collisions"] == 0
     assert result.measures["min_distance_to_others_m"] > 0.6
@@ -88,11 +87,16 @@ def test_a_seat_the_robot_cannot_reach_gives_a_defined_outcome(tmp_path: Path) -
         "{sit: {seat: chair1}}]}\n"
     )
     result = run_trial(load_scenario(scenario), 3, True, load_default_model())
-    assert result.outcome in OUTCOMES
+    # it recognises the sitting, picks a waiting position it can reach, in the corridor by the
+    # doorway (x 7.75-8.3 m), goes there and stays
+    assert result.outcome == "settled"
+    assert result.recognised_at_s is not None and result.sat_at_s is not None
     assert result.measures["collisions"] == 0
     assert float(result.log.robot_xy_m[:, 1].max()) < 3.5  # it stayed in the corridor
-    # the waiting position, if any, is one the robot can reach: in the corridor, by the door
-    assert result.waiting_xy_m is None or result.waiting_xy_m[1] < 3.5
+    assert result.waiting_xy_m is not None
+    wx, wy = result.waiting_xy_m
+    assert 7.75 <= wx <= 8.3 and 2.9 <= wy < 3.5
+    assert np.hypot(*(result.log.robot_xy_m[-1] - result.waiting_xy_m)) < 0.15
 
 
 def test_steady_follow_distance_leaves_out_the_start() -> None:

@@ -1,4 +1,4 @@
-"""Recognition data: scenes, encounters, the cache format, Table I scoring, a tiny end-to-end run."""
+"""Recognition data: scenes, encounters, the cache format, disjoint splits, Table I scoring, the pyhcrf peer, a tiny end-to-end run."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import pytest
 
 from attendant.cli import main
 from attendant.experiments.recognition import RecognitionExperimentConfig, markdown, run_recognition_experiment, table
+from attendant.recognition.baselines import pyhcrf_available
 from attendant.recognition.dataset import (
     STATE_CODES,
     TRACK_MEASURED,
@@ -162,3 +163,68 @@ def test_cli_rejects_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
         main(["experiment", "recognition", "--jobs", "0"])
     assert exc.value.code == 2
     assert "argument --jobs: expected a positive integer, got 0" in capsys.readouterr().err
+
+
+def test_train_and_test_episodes_are_disjoint() -> None:
+    from attendant.recognition.dataset import _episode_seed, generate_episodes
+
+    seed = RecognitionExperimentConfig().seed
+    # every episode the experiment could draw (far more than it uses) has its own seed per split
+    train_seeds = {_episode_seed(seed, "train", i) for i in range(2000)}
+    test_seeds = {_episode_seed(seed, "test", i) for i in range(2000)}
+    assert len(train_seeds) == len(test_seeds) == 2000 and not train_seeds & test_seeds
+    # and the episodes generated for the two splits are different scenes with different people
+    cfg = DatasetConfig(max_duration_s=5.0)
+    splits = {
+        split: generate_episodes(seed, split, 0, 1, cfg, FeatureSource.TRUTH, 1, lambda e, c: True)
+        for split in ("train", "test")
+    }
+    assert splits["train"] and splits["test"]
+    assert {e.seed for e in splits["train"]}.isdisjoint(e.seed for e in splits["test"])
+    for a in splits["train"]:
+        for b in splits["test"]:
+            same_seats = [s.pose for s in a.seats] == [s.pose for s in b.seats]
+            n = min(a.truth_xy_m.shape[1], b.truth_xy_m.shape[1])
+            same_paths = a.truth_xy_m.shape[0] == b.truth_xy_m.shape[0] and np.allclose(
+                a.truth_xy_m[:, :n], b.truth_xy_m[:, :n]
+            )
+            assert not (same_seats or same_paths)
+
+
+@pytest.mark.skipif(
+    not pyhcrf_available(),
+    reason="pyhcrf is not installed (pip install --no-deps --no-build-isolation pyhcrf==0.1.0, as .ci/run does)",
+)
+def test_the_pyhcrf_peer_learns_a_separable_tiny_case() -> None:
+    from attendant.recognition.baselines import PyHCRFBaseline
+
+    rng = np.random.default_rng(0)
+
+    def windows(n: int) -> tuple[np.ndarray, np.ndarray]:
+        x = rng.normal(0.0, 1.0, (2 * n, 5, 3))
+        x[:n, :, 0] += 2.0  # the first feature tells "sit" from "pass_by"
+        return x, np.array(["sit"] * n + ["pass_by"] * n)
+
+    x_train, y_train = windows(20)
+    x_test, y_test = windows(20)
+    model = PyHCRFBaseline(seed=0).fit(x_train, y_train)
+    assert isinstance(model.abnormal_, bool) and model.message_
+    assert np.mean(model.predict(x_test) == y_test) >= 0.9
+    # seeded: the same fit twice gives the same predictions
+    again = PyHCRFBaseline(seed=0).fit(x_train, y_train)
+    assert np.array_equal(again.predict(x_test), model.predict(x_test))
+
+
+def test_without_pyhcrf_the_experiment_names_the_reason(monkeypatch: pytest.MonkeyPatch) -> None:
+    import attendant.experiments.recognition as experiment
+
+    def fake_splits(cfg: RecognitionExperimentConfig, progress: object) -> tuple[list[EpisodeRecord], ...]:
+        return _synthetic_episodes(12, 1), _synthetic_episodes(6, 2), {"train": "mem", "test": "mem"}
+
+    monkeypatch.setattr(experiment, "load_splits", fake_splits)
+    monkeypatch.setattr(experiment, "pyhcrf_available", lambda: False)
+    cfg = RecognitionExperimentConfig(
+        seed=3, source=FeatureSource.PIPELINE, train_counts=(10, 10), test_counts=(5, 5), n_restarts=1
+    )
+    result = run_recognition_experiment(cfg)
+    assert result["baselines"]["pyhcrf"] is None and "not installed" in result["baselines"]["pyhcrf_reason"]

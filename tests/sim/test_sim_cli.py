@@ -101,7 +101,7 @@ def test_bench_sim_json_without_irsim(monkeypatch, capsys):
     result = json.loads(out[0])
     assert result["sim_step_ms_median"] > 0 and result["sim_step_ms_p95"] >= result["sim_step_ms_median"]
     assert result["irsim_step_ms_median"] is None and "not installed" in result["irsim_reason"]
-    assert result["scene"]["people"] == 3 and result["scene"]["beams_per_step"] == 4 * 1081
+    assert result["scene"]["people"] == 2 and result["scene"]["beams_per_step"] == 4 * 1081  # scenario2 as shipped
 
 
 def test_a_negative_or_non_integer_seed_is_a_usage_error(capsys):

@@ -28,21 +28,24 @@ def test_a_torso_moving_forward_is_rising_and_a_still_one_is_not() -> None:
     monitor = RiseMonitor(CFG)
     robot = np.array([0.5, 0.5])
     shifts = []
-    for k in range(60):  # 0.5 s of baseline, then 1 s still
+    for k in range(20):  # still lowering: the torso moves back 1 cm a frame, no baseline yet
+        shifts.append(monitor.update(k * 0.025, LEGS, SEAT_YAW, _torso(0.2 - 0.01 * k), robot))
+    for k in range(20, 80):  # 1 s of baseline, then 0.5 s still
         shifts.append(monitor.update(k * 0.025, LEGS, SEAT_YAW, _torso(0.0), robot))
-    assert all(s is None for s in shifts[:20]) and max(s for s in shifts[21:] if s is not None) < 1e-9
+    assert all(s is None for s in shifts[:20])  # no baseline while the torso settles
+    assert all(s is None or abs(s) < CFG.shift_m / 2 for s in shifts[20:])  # and no rising once still
     rising = [monitor.update(1.5 + k * 0.025, LEGS, SEAT_YAW, _torso(0.02 * k), robot) for k in range(10)]
     first = next(k for k, s in enumerate(rising) if s is not None and s >= CFG.shift_m)
-    assert first == 4  # 0.08 m forward
+    assert first in (4, 5)  # 0.08 m forward of the baseline (which may hold a trace of the settling)
 
 
 def test_the_robot_moving_starts_a_new_baseline_and_too_few_points_say_nothing() -> None:
     monitor = RiseMonitor(CFG)
-    for k in range(30):
+    for k in range(50):
         monitor.update(k * 0.025, LEGS, SEAT_YAW, _torso(0.0), np.array([0.5, 0.5]))
     # the robot moved 0.1 m: what it sees of the torso changes; no verdict until a new baseline
-    assert monitor.update(1.0, LEGS, SEAT_YAW, _torso(0.1), np.array([0.6, 0.5])) is None
-    assert monitor.update(1.1, LEGS, SEAT_YAW, _torso(0.1)[:2], np.array([0.6, 0.5])) is None
+    assert monitor.update(1.3, LEGS, SEAT_YAW, _torso(0.1), np.array([0.6, 0.5])) is None
+    assert monitor.update(1.4, LEGS, SEAT_YAW, _torso(0.1)[:2], np.array([0.6, 0.5])) is None
 
 
 def test_waist_points_come_from_high_mounted_scans_only() -> None:

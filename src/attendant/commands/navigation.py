@@ -65,7 +65,10 @@ def _add_bench_planning(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=seed, default=0, help="problem seed (default 0)")
     parser.add_argument("--replans", type=int, default=3, help="warm replans per problem (default 3)")
     parser.add_argument(
-        "--budget-ms", type=float, default=50.0, help="RRT* CPU-time budget per plan in ms (default 50)"
+        "--budget-ms",
+        type=float,
+        default=200.0,
+        help="RRT*'s fixed wall-clock budget per plan in ms, besides ours on each problem (default 200)",
     )
     parser.add_argument("--no-ompl", action="store_true", help="skip the OMPL RRT* baseline")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -77,8 +80,8 @@ def _run_bench_planning(args: argparse.Namespace) -> int:
     if args.problems_per_map < 1 or args.replans < 0 or not args.budget_ms > 0:
         raise AttendantError("--problems-per-map must be >= 1, --replans >= 0, --budget-ms > 0")
     print(
-        f"planning benchmark: {args.problems_per_map} problems x 3 maps, {args.replans} replans, "
-        f"RRT* budget {args.budget_ms:.0f} ms",
+        f"planning benchmark: {args.problems_per_map} problems x 3 maps, {args.replans} replans; "
+        f"RRT* in space-time with our cold plan's time and with {args.budget_ms:.0f} ms",
         file=sys.stderr,
     )
     result = run_planning_benchmark(
@@ -97,7 +100,7 @@ COMMANDS = [
     ),
     Command(
         path=("bench", "planning"),
-        help="kinodynamic planner vs OMPL RRT* on seeded problems with moving people",
+        help="kinodynamic planner (closed-loop settings) vs OMPL RRT* in space-time on seeded problems with moving people",
         add_arguments=_add_bench_planning,
         run=_run_bench_planning,
     ),

@@ -71,18 +71,37 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
 def _add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument("--steps", type=int, default=800, help="simulator steps timed (default 800)")
-    parser.add_argument("--irsim-steps", type=int, default=10, help="IR-SIM steps timed per variant (default 10)")
+    parser.add_argument(
+        "--scenario",
+        default="scenario2",
+        help="scenario file or shipped name the scene is built from (default scenario2)",
+    )
+    parser.add_argument("--steps", type=int, default=800, help="simulator steps timed per repeat (default 800)")
+    parser.add_argument(
+        "--irsim-steps", type=int, default=200, help="IR-SIM steps timed per repeat, like for like (default 200)"
+    )
+    parser.add_argument("--repeats", type=int, default=3, help="rounds of both, interleaved (default 3)")
+    parser.add_argument(
+        "--other-steps", type=int, default=40, help="IR-SIM steps timed once for each other form (default 40)"
+    )
     parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
 
 
 def _run_bench(args: argparse.Namespace) -> int:
     from attendant.sim.bench import run_benchmark
 
-    if args.steps < 1 or args.irsim_steps < 1:
-        raise AttendantError("--steps and --irsim-steps must be >= 1")
-    print("timing the simulator and IR-SIM on the same scene ...", file=sys.stderr)
-    result = run_benchmark(args.steps, args.irsim_steps, args.seed)
+    if min(args.steps, args.irsim_steps, args.repeats, args.other_steps) < 1:
+        raise AttendantError("--steps, --irsim-steps, --repeats and --other-steps must be >= 1")
+    print(f"timing the simulator and IR-SIM on {args.scenario} ...", file=sys.stderr)
+    result = run_benchmark(
+        args.steps,
+        args.irsim_steps,
+        args.seed,
+        repeats=args.repeats,
+        other_steps=args.other_steps,
+        scenario_name=args.scenario,
+        progress=lambda msg: print(f"  {msg}", file=sys.stderr),
+    )
     if args.json:
         print(json.dumps(result))
     else:
@@ -100,7 +119,7 @@ COMMANDS = [
     ),
     Command(
         path=("bench", "sim"),
-        help="time one simulator step (4 x 1081 beams, 3 people) against IR-SIM's lidar on the same scene",
+        help="time one simulator step (4 x 1081 beams) against IR-SIM casting the same scene, built from a scenario file",
         add_arguments=_add_bench_arguments,
         run=_run_bench,
     ),

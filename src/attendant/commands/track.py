@@ -316,25 +316,24 @@ def _run_bench(args: argparse.Namespace) -> int:
     if args.people < 1 or args.scans < 10 or args.repeats < 40:
         raise AttendantError("need --people >= 1, --scans >= 10, --repeats >= 40")
 
-    from attendant.tracking.bench import bench_batch_ukf_step, bench_tracker, bench_ukf_step
+    from attendant.tracking.bench import bench_tracker, bench_ukf
 
     clock = time.perf_counter
-    print("attendant: timing the tracker and one UKF step ...", file=sys.stderr)
+    print("attendant: timing the tracker and one UKF step, ours and filterpy's ...", file=sys.stderr)
     out: dict[str, Any] = {
         "people": args.people,
         "tracking_ms_median": bench_tracker(args.people, args.scans, False, clock, np.random.default_rng(0)),
         "tracking_legs_ms_median": bench_tracker(args.people, args.scans, True, clock, np.random.default_rng(0)),
     }
-    out.update(bench_ukf_step(args.repeats, clock))
-    out[f"ukf_step_us_per_filter_batch_{args.people}"] = bench_batch_ukf_step(args.people, args.repeats // 4, clock)
-    fp = out.get("filterpy_ukf_step_us")
-    out[f"filterpy_ukf_step_us_per_scan_{args.people}"] = fp * args.people if fp is not None else None
+    out.update(bench_ukf(args.people, args.repeats, clock))
     emit(out, args.json)
     return 0
 
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--people", type=int, default=10, help="people in the scene (default 10)")
+    parser.add_argument(
+        "--people", type=int, default=10, help="people in the scene, and filters per UKF batch (default 10)"
+    )
     parser.add_argument("--scans", type=int, default=400, help="scans timed (default 400)")
     parser.add_argument("--repeats", type=int, default=2000, help="UKF steps timed (default 2000)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -361,7 +360,7 @@ COMMANDS = [
     ),
     Command(
         path=("bench", "tracking"),
-        help="speed of the tracker (10 people) and of one UKF step, own and filterpy's",
+        help="speed of the tracker (10 people) and of one UKF step, ours and filterpy's doing the same work",
         add_arguments=_add_bench,
         run=_run_bench,
     ),

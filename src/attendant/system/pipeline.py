@@ -630,9 +630,11 @@ class Attendant:
             return Yield()
         if self._stopped_since_s is None:
             self._stopped_since_s = self._last_stamp_s
-        recent = self._last_stamp_s - self._stopped_since_s <= cfg.aside_window_s
-        if self._walked_dir is None or self._state is HumanState.SITTING or not recent:
+        stopped_for = self._last_stamp_s - self._stopped_since_s
+        if not cfg.aside_after_s <= stopped_for <= cfg.aside_window_s:
             return Yield()
+        if self._walked_dir is None or self._state is HumanState.SITTING or self._near_seat(target, cfg.aside_seat_m):
+            return Yield()  # a person stopping at a seat is about to sit, not to turn back
         robot, at = np.array([pose.x_m, pose.y_m]), np.array([target.x_m, target.y_m])
         aside = stand_aside(robot, at, self._walked_dir, self.nav_grid.clearance_m, self.config.yielding)
         rel = robot - at
@@ -642,6 +644,10 @@ class Attendant:
             side = np.array([-self._walked_dir[1], self._walked_dir[0]]) * (1.0 if lateral >= 0.0 else -1.0)
             self._yield_sides[target.track_id] = (float(side[0]), float(side[1]), self._last_stamp_s)
         return aside
+
+    def _near_seat(self, person: Track, distance_m: float) -> bool:
+        """Whether ``person`` is within ``distance_m`` of a registered seat's front-centre."""
+        return any(seat.distance_to(person.x_m, person.y_m) <= distance_m for seat in self.seats)
 
     def _lead(self, goal: Pose2D | None, target: Track | None) -> Pose2D | None:
         """The follow goal moved ahead along the target's velocity by its braking distance.

@@ -6,8 +6,9 @@ moves until the first step, by which time a robot waiting 0.5 m away is in the w
 height the torso moves from the first moment. While the target counts as seated, the monitor
 keeps the centroid of the waist-height scan points around the seated torso (within
 ``radius_m`` of the point ``torso_behind_m`` behind the tracked legs, against the seat's
-facing); its mean over the first ``baseline_s`` is the baseline, and a centroid
-``shift_m`` or more from it means the person is rising. The scanners see the side of the torso
+facing); its mean over the first ``baseline_s`` in which it stays within ``shift_m / 2`` of
+that mean (a person still lowering onto the seat starts it again) is the baseline, and a centroid
+``shift_m`` or more forward of it (along the seat's facing) means the person is rising. The scanners see the side of the torso
 that faces them, so the centroid of what they see moves when the robot does: the baseline is
 formed anew whenever the robot has moved more than ``robot_still_m`` from where it stood when
 the baseline began.
@@ -36,7 +37,10 @@ class RiseConfig:
         min_points: fewer torso points than this say nothing (the torso is not seen).
         baseline_s: the centroid's mean over this long after the person counts as seated is
             the baseline (s).
-        shift_m: a centroid this far from the baseline means rising (m).
+        shift_m: a centroid this far forward of the baseline (along the seat's facing) means
+            rising (m).
+        count_change: a frame whose number of torso points differs from the baseline's mean by
+            more than this share says nothing (something else came into view).
         make_room_s: for this long after a rise the robot keeps at least the hold distance from
             the person, backing off if nearer (s).
         robot_still_m: the robot moving farther than this from where the baseline began starts
@@ -47,8 +51,9 @@ class RiseConfig:
     torso_behind_m: float = 0.3
     radius_m: float = 0.4
     min_points: int = 4
-    baseline_s: float = 0.5
+    baseline_s: float = 1.0
     shift_m: float = 0.08
+    count_change: float = 0.2
     make_room_s: float = 3.0
     robot_still_m: float = 0.03
 
@@ -64,6 +69,7 @@ class RiseMonitor:
         self._since_s: float | None = None
         self._sum = np.zeros(2)
         self._count = 0
+        self._points = 0.0
         self._robot_at: FloatArray | None = None
 
     def reset(self) -> None:
@@ -71,6 +77,7 @@ class RiseMonitor:
         self._since_s = None
         self._sum = np.zeros(2)
         self._count = 0
+        self._points = 0.0
         self._robot_at = None
 
     def update(
@@ -81,7 +88,7 @@ class RiseMonitor:
         waist_points_xy_m: FloatArray,
         robot_xy_m: FloatArray,
     ) -> float | None:
-        """The torso's shift from its baseline (m), or None while the baseline forms or the torso is unseen.
+        """The torso's forward shift from its baseline (m), or None while the baseline forms or the view is unclear.
 
         Args:
             stamp_s: the frame's time (s).
@@ -106,11 +113,19 @@ class RiseMonitor:
             self._since_s = stamp_s
             self._robot_at = robot
         if stamp_s - self._since_s <= cfg.baseline_s:
+            if self._count and float(np.hypot(*(centroid - self._sum / self._count))) > cfg.shift_m / 2:
+                # still settling (lowering onto the seat): the baseline starts again here
+                self._since_s, self._sum, self._count, self._points = stamp_s, np.zeros(2), 0, 0.0
             self._sum += centroid
             self._count += 1
+            self._points += near.shape[0]
             return None
         baseline = self._sum / max(self._count, 1)
-        return float(np.hypot(*(centroid - baseline)))
+        seen = self._points / max(self._count, 1)
+        if abs(near.shape[0] - seen) > cfg.count_change * seen:
+            return None  # something else came into view (an arm, a bystander): no verdict
+        facing = np.array([math.cos(seat_yaw_rad), math.sin(seat_yaw_rad)])
+        return float((centroid - baseline) @ facing)  # forward, over the feet
 
 
 def waist_points(scans: Sequence[LaserScan], pose: Pose2D, min_height_m: float) -> FloatArray:

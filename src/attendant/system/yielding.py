@@ -56,6 +56,9 @@ class YieldConfig:
             along, makes the robot stand aside (:func:`stand_aside`) (m).
         aside_m: how far off that line the robot stands (m).
         aside_speed_mps: how fast it moves there (m/s).
+        aside_after_s: the robot stands aside once the target has stood this long (s): one who
+            only slows down to turn a corner or to sit is not stopping.
+        aside_seat_m: nor near a seat: a target this close to a seat's front is about to sit (m).
         aside_window_s: the robot stands aside only this long after the target stopped (s): one
             who stays stopped is staying (they sat down, or talk to someone), and a robot that
             kept stepping off their line would never come to rest behind them.
@@ -75,6 +78,8 @@ class YieldConfig:
     aside_range_m: float = 1.8
     aside_m: float = 0.6
     aside_speed_mps: float = 0.5
+    aside_after_s: float = 0.3
+    aside_seat_m: float = 1.5
     aside_window_s: float = 2.5
     walking_mps: float = 0.5
     stopped_mps: float = 0.3

@@ -1,15 +1,20 @@
-"""Speed benchmarks of the tracker and of one UKF step (own filter and filterpy side by side).
+"""Speed benchmarks of the tracker and of one UKF step (own filter and filterpy doing the same work).
 
 The scenes are synthetic: people walk straight lines through the scanner's field with
 noisy person detections (torso yaw modulo pi included), or as pairs of leg detections.
-The clock is an argument; nothing here is used by the tracker itself.
+The filter comparison sets filterpy's ``UnscentedKalmanFilter`` up with our state,
+process model, noise, sigma points and angle handling (:func:`filterpy_filter`), so
+that one step of each gives the same posterior; it times one filter against one filter
+and our batch against a loop of filterpy filters. The clock is an argument; nothing here
+is used by the tracker itself.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -112,107 +117,223 @@ def bench_tracker(
     return float(np.median(times[num_scans // 5 :]) * 1e3)
 
 
-def _own_step() -> Callable[[], None]:
+BENCH_DT_S = 0.025
+"""Time step of the timed predict + update (s): one 40 Hz scan."""
+
+BENCH_X0 = np.array([0.0, 0.0, 1.0, 0.0, 0.1])
+"""State ``[x_m, y_m, vx_mps, vy_mps, yaw_rad]`` each timed step starts from (a walker at 1 m/s)."""
+
+BENCH_P0 = np.diag([0.01, 0.01, 0.1, 0.1, 0.05])
+"""Covariance each timed step starts from."""
+
+BENCH_Z = np.array([0.025, 0.0, 0.1])
+"""The measurement ``[x_m, y_m, torso_yaw_rad]`` of each timed update."""
+
+BENCH_R = np.diag([0.0064, 0.0064, 0.04])
+"""Measurement noise (m^2, m^2, rad^2)."""
+
+MEASUREMENT_ANGLES = np.array([False, False, True])
+"""Which measured components are angles (the torso yaw)."""
+
+
+def _hx_points(pts: np.ndarray) -> np.ndarray:
+    """The measurement model on sigma points ``(T, K, 5) -> (T, K, 3)``: position and body yaw."""
+    return pts[:, :, [0, 1, 4]]
+
+
+def own_step(num_filters: int = 1) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
+    """One predict + update of ``num_filters`` of our filters in one batch, from the bench state."""
     cfg = MotionConfig()
     sigma = ukf.SigmaPointConfig()
-    x = np.array([[0.0, 0.0, 1.0, 0.0, 0.1]])
-    p = np.diag([0.01, 0.01, 0.1, 0.1, 0.05])[None]
-    q = process_noise(0.025, cfg)
-    vt = np.array([math.inf])
-    z = np.array([[0.025, 0.0, 0.1]])
-    r = np.diag([0.0064, 0.0064, 0.04])[None]
-    mmask = np.array([False, False, True])
+    x = np.tile(BENCH_X0, (num_filters, 1))
+    p = np.tile(BENCH_P0, (num_filters, 1, 1))
+    q = process_noise(BENCH_DT_S, cfg)
+    vt = np.full(num_filters, math.inf)
+    z = np.tile(BENCH_Z, (num_filters, 1))
+    r = np.tile(BENCH_R, (num_filters, 1, 1))
 
     def fx(pts: np.ndarray, dt: float) -> np.ndarray:
         return propagate(pts, dt, vt, cfg)
 
-    def hx(pts: np.ndarray) -> np.ndarray:
-        return pts[:, :, [0, 1, 4]]
-
-    def step() -> None:
-        xp, pp = ukf.predict(x, p, 0.025, fx, q, sigma, STATE_ANGLES)
-        ukf.update(xp, pp, z, r, hx, sigma, STATE_ANGLES, mmask)
+    def step() -> tuple[np.ndarray, np.ndarray]:
+        xp, pp = ukf.predict(x, p, BENCH_DT_S, fx, q, sigma, STATE_ANGLES)
+        return ukf.update(xp, pp, z, r, _hx_points, sigma, STATE_ANGLES, MEASUREMENT_ANGLES)
 
     return step
 
 
-def _scalar_motion(cfg: MotionConfig) -> Callable[[np.ndarray, float], np.ndarray]:
-    """The same process model for one state ``(5,)`` (filterpy calls it once per sigma point)."""
+def scalar_motion(cfg: MotionConfig) -> Callable[[np.ndarray, float], np.ndarray]:
+    """Our process model (:func:`propagate`, undamped) for one state ``(5,)``: filterpy calls it per sigma point."""
     span = cfg.yaw_follow_full_speed_mps - cfg.yaw_follow_min_speed_mps
+    pull_time = cfg.yaw_follow_time_s
 
     def fx(s: np.ndarray, dt: float) -> np.ndarray:
         speed = math.hypot(s[2], s[3])
         g = min(1.0, max(0.0, (speed - cfg.yaw_follow_min_speed_mps) / span))
-        pull = 1.0 - math.exp(-dt / cfg.yaw_follow_time_s)
+        pull = 1.0 - math.exp(-dt / pull_time)
         yaw = s[4] + g * pull * wrap_angle(math.atan2(s[3], s[2]) - s[4])
         return np.array([s[0] + s[2] * dt, s[1] + s[3] * dt, s[2], s[3], yaw])
 
     return fx
 
 
-def _filterpy_step() -> Callable[[], None] | None:
-    try:
-        from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
-    except ImportError:
-        return None
+def _circular_mean(angle_index: int) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """filterpy's ``x_mean_fn`` / ``z_mean_fn``: the weighted mean, circular on ``angle_index``."""
+
+    def mean(sigmas: np.ndarray, wm: np.ndarray) -> np.ndarray:
+        out = np.dot(wm, sigmas)
+        a = sigmas[:, angle_index]
+        out[angle_index] = math.atan2(float(np.dot(wm, np.sin(a))), float(np.dot(wm, np.cos(a))))
+        return out
+
+    return mean
+
+
+def _wrapped_residual(angle_index: int) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """filterpy's ``residual_x`` / ``residual_z`` (and the sigma points' ``subtract``): wrapped on ``angle_index``."""
+
+    def residual(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        d = np.subtract(a, b)
+        d[angle_index] = wrap_angle(float(d[angle_index]))
+        return d
+
+    return residual
+
+
+def _wrapped_add(x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+    """filterpy's ``state_add``: the sum, body yaw wrapped (ours wraps the posterior too)."""
+    out = np.add(x, dx)
+    out[4] = wrap_angle(float(out[4]))
+    return out
+
+
+def filterpy_available() -> bool:
+    """Whether the optional peer ``filterpy`` is importable."""
+    import importlib.util
+
+    return importlib.util.find_spec("filterpy") is not None
+
+
+def filterpy_filter() -> Any:
+    """filterpy's ``UnscentedKalmanFilter`` set up to do our filter's work.
+
+    The same state and process model (per sigma point), process and measurement noise,
+    van der Merwe sigma points with our alpha, beta, kappa (Cholesky square root, as
+    ours), the body yaw averaged on the circle and its residuals wrapped (state and
+    measurement: ``x_mean_fn``, ``z_mean_fn``, ``residual_x``, ``residual_z``, the sigma
+    points' ``subtract``), the posterior yaw wrapped (``state_add``). Like ours its
+    predict draws fresh sigma points around the prior for the update.
+    """
+    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
     cfg = MotionConfig()
     sig = ukf.SigmaPointConfig()
-    points = MerweScaledSigmaPoints(5, alpha=sig.alpha, beta=sig.beta, kappa=sig.kappa)
+    points = MerweScaledSigmaPoints(5, alpha=sig.alpha, beta=sig.beta, kappa=sig.kappa, subtract=_wrapped_residual(4))
 
     def hx(s: np.ndarray) -> np.ndarray:
         return s[[0, 1, 4]]
 
-    filt = UnscentedKalmanFilter(dim_x=5, dim_z=3, dt=0.025, hx=hx, fx=_scalar_motion(cfg), points=points)
-    x0 = np.array([0.0, 0.0, 1.0, 0.0, 0.1])
-    p0 = np.diag([0.01, 0.01, 0.1, 0.1, 0.05])
-    filt.Q = process_noise(0.025, cfg)
-    filt.R = np.diag([0.0064, 0.0064, 0.04])
-    z = np.array([0.025, 0.0, 0.1])
+    filt = UnscentedKalmanFilter(
+        dim_x=5,
+        dim_z=3,
+        dt=BENCH_DT_S,
+        hx=hx,
+        fx=scalar_motion(cfg),
+        points=points,
+        x_mean_fn=_circular_mean(4),
+        z_mean_fn=_circular_mean(2),
+        residual_x=_wrapped_residual(4),
+        residual_z=_wrapped_residual(2),
+        state_add=_wrapped_add,
+    )
+    filt.Q = process_noise(BENCH_DT_S, cfg)
+    filt.R = BENCH_R.copy()
+    return filt
 
-    def step() -> None:
-        filt.x = x0.copy()
-        filt.P = p0.copy()
-        filt.predict()
-        filt.update(z)
+
+def filterpy_step(num_filters: int = 1) -> Callable[[], list[tuple[np.ndarray, np.ndarray]]] | None:
+    """One predict + update of each of ``num_filters`` filterpy filters in a loop, from the bench state.
+
+    None when filterpy is not installed.
+    """
+    if not filterpy_available():
+        return None
+    filters = [filterpy_filter() for _ in range(num_filters)]
+
+    def step() -> list[tuple[np.ndarray, np.ndarray]]:
+        out = []
+        for f in filters:
+            f.x = BENCH_X0.copy()
+            f.P = BENCH_P0.copy()
+            f.predict()
+            f.update(BENCH_Z)
+            out.append((f.x, f.P))
+        return out
 
     return step
 
 
-def _median_us(step: Callable[[], None], repeats: int, clock: Callable[[], float]) -> float:
-    for _ in range(max(10, repeats // 10)):
-        step()
-    times = []
-    for _ in range(repeats):
-        start = clock()
-        step()
-        times.append(clock() - start)
-    return float(np.median(times) * 1e6)
+def _median_us(steps: Sequence[Callable[[], object]], repeats: int, clock: Callable[[], float]) -> list[float]:
+    """Median time (us) of one call of each of ``steps``, timed in turn ``repeats`` times.
 
-
-def bench_ukf_step(repeats: int, clock: Callable[[], float]) -> dict[str, float | None]:
-    """Median time (us) of one predict + update (position and torso yaw) of one filter.
-
-    Returns ``{"ukf_step_us": own, "filterpy_ukf_step_us": filterpy's or None when not installed}``.
+    The steps alternate call by call, so that a change of machine load while timing hits
+    each of them alike; ``max(10, repeats // 10)`` untimed rounds come first.
     """
-    own = _median_us(_own_step(), repeats, clock)
-    fp = _filterpy_step()
-    return {"ukf_step_us": own, "filterpy_ukf_step_us": _median_us(fp, repeats, clock) if fp is not None else None}
+    for _ in range(max(10, repeats // 10)):
+        for step in steps:
+            step()
+    times = np.zeros((len(steps), repeats))
+    for k in range(repeats):
+        for i, step in enumerate(steps):
+            start = clock()
+            step()
+            times[i, k] = clock() - start
+    return [float(v) for v in np.median(times, axis=1) * 1e6]
 
 
-def bench_batch_ukf_step(num_filters: int, repeats: int, clock: Callable[[], float]) -> float:
-    """Median time (us) per filter of one batched predict + update of ``num_filters`` filters."""
-    cfg = MotionConfig()
-    sigma = ukf.SigmaPointConfig()
-    x = np.tile(np.array([0.0, 0.0, 1.0, 0.0, 0.1]), (num_filters, 1))
-    p = np.tile(np.diag([0.01, 0.01, 0.1, 0.1, 0.05]), (num_filters, 1, 1))
-    q = process_noise(0.025, cfg)
-    vt = np.full(num_filters, math.inf)
-    z = np.tile(np.array([0.025, 0.0, 0.1]), (num_filters, 1))
-    r = np.tile(np.diag([0.0064, 0.0064, 0.04]), (num_filters, 1, 1))
-    mmask = np.array([False, False, True])
+def bench_ukf(num_filters: int, repeats: int, clock: Callable[[], float]) -> dict[str, Any]:
+    """Median times (us) of one predict + update (position and torso yaw), ours and filterpy's.
 
-    def step() -> None:
-        xp, pp = ukf.predict(x, p, 0.025, lambda pts, dt: propagate(pts, dt, vt, cfg), q, sigma, STATE_ANGLES)
-        ukf.update(xp, pp, z, r, lambda pts: pts[:, :, [0, 1, 4]], sigma, STATE_ANGLES, mmask)
+    One filter against one filter (``ukf_one_us_median``, ``filterpy_one_us_median``), and
+    per filter of ``num_filters`` at once: our batch against a loop of filterpy filters
+    (``ukf_batch_per_filter_us_median``, ``filterpy_loop_per_filter_us_median``); each batch
+    is timed ``repeats // 4`` times. Ours and filterpy's alternate call by call
+    (:func:`_median_us`). filterpy's figures are None when it is not installed.
+    """
+    batch_repeats = max(10, repeats // 4)
+    one, loop = filterpy_step(1), filterpy_step(num_filters)
+    out: dict[str, Any] = {
+        "ukf_filters_per_batch": num_filters,
+        "timing": "ours and filterpy's alternating call by call",
+    }
+    if one is None or loop is None:
+        own_one, own_batch = (
+            _median_us([own_step(1)], repeats, clock)[0],
+            _median_us([own_step(num_filters)], batch_repeats, clock)[0],
+        )
+        out.update(
+            {
+                "ukf_one_us_median": own_one,
+                "ukf_batch_per_filter_us_median": own_batch / num_filters,
+                "filterpy_one_us_median": None,
+                "filterpy_loop_per_filter_us_median": None,
+                "filterpy_reason": "filterpy is not installed (pip install filterpy==2.0.0, the peers extra)",
+            }
+        )
+        return out
+    from importlib.metadata import version
 
-    return _median_us(step, repeats, clock) / num_filters
+    own_one, fp_one = _median_us([own_step(1), one], repeats, clock)
+    own_batch, fp_loop = _median_us([own_step(num_filters), loop], batch_repeats, clock)
+    out.update(
+        {
+            "filterpy_version": version("filterpy"),
+            "ukf_one_us_median": own_one,
+            "filterpy_one_us_median": fp_one,
+            "ukf_batch_per_filter_us_median": own_batch / num_filters,
+            "filterpy_loop_per_filter_us_median": fp_loop / num_filters,
+            "speedup_one": fp_one / own_one,
+            "speedup_batch": fp_loop / own_batch,
+        }
+    )
+    return out
