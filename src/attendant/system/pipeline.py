@@ -601,10 +601,12 @@ class Attendant:
     def _yield(self, pose: Pose2D, people: Sequence[Track], seated: frozenset[int]) -> Yield:
         """The escape from a person walking into the robot's place (:mod:`attendant.system.yielding`).
 
-        Every track counts (one coasting through a stride's occlusion too), a settled seated
-        target does not.
+        Every track counts (one coasting through a stride's occlusion too), a target recognised
+        as sitting does not (one lowering onto a seat is not walking at the robot; a rise is
+        seen by :mod:`attendant.system.rising`).
         """
-        seen = [t for t in people if t.track_id not in seated]
+        sitting = self._state is HumanState.SITTING and self.lock.target_id is not None
+        seen = [t for t in people if t.track_id not in seated and not (sitting and t.track_id == self.lock.target_id)]
         xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
         v = np.array([[t.vx_mps, t.vy_mps] for t in seen]).reshape(-1, 2)
         now = self._last_stamp_s

@@ -46,7 +46,8 @@ class YieldConfig:
             walk (m): a tracker's velocity lags behind a person who sets off or turns back.
         clear_m: the centre-to-centre distance the robot keeps from a passing person's path (m):
             the robot's radius 0.3 m, a walker's half-width with swinging arms 0.35 m, and 0.15 m.
-        min_speed_mps: people slower than this are not passing (m/s).
+        min_speed_mps: people slower than this are not passing (m/s; a standing person's tracked
+            velocity jitters by up to about 0.2 m/s).
         max_speed_mps: the fastest the robot steps aside (m/s).
         robot_radius_m: the robot's footprint radius (m).
         margin_m: the escape keeps this much more than the radius from the map (m).
@@ -70,7 +71,7 @@ class YieldConfig:
     horizon_s: float = 2.5
     near_m: float = 1.3
     clear_m: float = 0.8
-    min_speed_mps: float = 0.12
+    min_speed_mps: float = 0.3
     max_speed_mps: float = 1.5
     robot_radius_m: float = 0.3
     margin_m: float = 0.05
