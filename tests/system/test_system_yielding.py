@@ -58,9 +58,11 @@ def test_no_way_out_stops_and_says_so() -> None:
 
 def test_a_slow_looking_person_close_by_counts_a_tracker_lags_behind_one_setting_off() -> None:
     robot = np.array([0.0, 0.0])
-    # 1.0 m away at 0.25 m/s: 4 s to contact, beyond the horizon, but nearer than near_m
-    assert yield_velocity(robot, np.array([[1.0, 0.0]]), np.array([[-0.25, 0.0]]), _open, CFG).active
-    assert not yield_velocity(robot, np.array([[3.0, 0.0]]), np.array([[-0.25, 0.0]]), _open, CFG).active
+    # 1.0 m away at 0.35 m/s: 2.9 s to contact, beyond the horizon, but nearer than near_m
+    assert yield_velocity(robot, np.array([[1.0, 0.0]]), np.array([[-0.35, 0.0]]), _open, CFG).active
+    assert not yield_velocity(robot, np.array([[3.0, 0.0]]), np.array([[-0.35, 0.0]]), _open, CFG).active
+    # a standing person's jitter (0.2 m/s) is no walking
+    assert not yield_velocity(robot, np.array([[1.0, 0.0]]), np.array([[-0.2, 0.0]]), _open, CFG).active
 
 
 def test_stand_aside_behind_a_stopped_target_on_their_line_only() -> None:
