@@ -13,8 +13,8 @@ and the robot standing,
     d_ca  = |cross(u, r - p)|  <  clear_m         (and pass closer than ``clear_m``)
 
 The most urgent such person (smallest ``t_ca``) sets the escape: sideways, along the
-normal ``n`` of their path on the side the robot already is (or the other side when that
-one is blocked), by the lateral distance still missing, ``clear_m - d_ca``, at the speed that
+normal ``n`` of their path on the side the robot already is (or, when that one is blocked and the robot is
+within ``cross_m`` of their path, the other side), by the lateral distance still missing, ``clear_m - d_ca``, at the speed that
 covers it, as fast as the base allows (``max_speed_mps``). A side is free when every point
 of the escape keeps ``robot_radius_m + margin_m`` from the map's obstacles and ``clear_m``
 from every other person. With both sides blocked the robot moves ahead of the person along
@@ -51,6 +51,8 @@ class YieldConfig:
         max_speed_mps: the fastest the robot steps aside (m/s).
         robot_radius_m: the robot's footprint radius (m).
         margin_m: the escape keeps this much more than the radius from the map (m).
+        cross_m: the robot steps to the far side of a person's path only when it is nearer the
+            path than this (m); from farther off it would cross in front of them.
         side_memory_s: the side chosen for a person is kept this long after they were last a
             threat (s; the caller keeps it, see ``sides`` of :func:`yield_velocity`).
         aside_range_m: a stopped target this close, with the robot on the line they walked
@@ -75,6 +77,7 @@ class YieldConfig:
     max_speed_mps: float = 1.5
     robot_radius_m: float = 0.3
     margin_m: float = 0.05
+    cross_m: float = 0.25
     side_memory_s: float = 1.5
     aside_range_m: float = 1.8
     aside_m: float = 0.6
@@ -163,7 +166,9 @@ def yield_velocity(
     # as fast as the base allows: a tracker underestimates the speed of a person who sets off
     # or turns (its velocity lags), so the time to contact is shorter than it seems
     speed = cfg.max_speed_mps
-    for side in (first, -first):
+    # the far side of their path only from (nearly) on it: from well off it, going there crosses it
+    sides = (first, -first) if abs(lateral) < cfg.cross_m else (first,)
+    for side in sides:
         escape = r + side * normal * (needed + 0.05)
         if _free(r, escape, others, clearance, cfg):
             away = side * normal
