@@ -88,3 +88,11 @@ def test_the_target_is_not_approached_below_the_hold_distance_unless_walking_awa
     walking_away = Track(7, 0.0, "map", 1.0, 0.0, 1.2, 0.0, 0.0, np.eye(5))
     _, cut = limit_closing_speed(cmd, robot, [walking_away], cfg, hold_ids=frozenset({7}))
     assert not cut
+
+
+def test_from_well_off_a_persons_path_the_robot_never_crosses_in_front_of_them() -> None:
+    robot = np.array([0.0, 0.5])  # 0.5 m to their right as they walk in -x; a wall 0.2 m beyond
+    person, v = np.array([[2.0, 0.0]]), np.array([[-1.2, 0.0]])
+    escape = yield_velocity(robot, person, v, _wall_above(0.7), CFG)
+    assert escape.active and escape.vy_mps >= 0.0  # never towards their path (-y)
+    assert escape.reason in ("moving ahead of a person", "a person is coming and there is no way out: stopped")
