@@ -91,3 +91,16 @@ def test_paired_row_matches_scipy_and_handles_degenerate_cases() -> None:
     assert with_nan["n"] == 2
     with pytest.raises(ValueError, match="length"):
         paired_table_row([1.0], [1.0, 2.0])
+
+
+def test_the_measures_flagged_by_construction_are_those_on_the_policys_own_constants() -> None:
+    from attendant.behaviour.waiting_position import WaitingConfig
+    from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES, MetricsConfig
+
+    metrics, policy = MetricsConfig(), WaitingConfig()
+    assert set(BY_CONSTRUCTION) <= set(MEASURES)
+    # each flag stands on a real equality: if the policy's constant changes, the flag must be revisited
+    assert metrics.reach_m == policy.goal_distance_m and "final_distance_error_m" in BY_CONSTRUCTION
+    assert metrics.approach_angle_deg == policy.front_left_deg and "final_bearing_error_deg" in BY_CONSTRUCTION
+    assert metrics.social_m == policy.social_distance_m and "social_time_s" in BY_CONSTRUCTION
+    assert "intimate_time_s" not in BY_CONSTRUCTION and "collisions" not in BY_CONSTRUCTION

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from attendant.experiments.attending_metrics import MEASURES
+from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES
 from attendant.experiments.paired_stats import paired_table_row
 from attendant.experiments.subjects import SubjectConfig, make_subjects
 from attendant.experiments.trial import TrialConfig, TrialResult, run_trial
@@ -216,6 +216,7 @@ def summarise(
     out: dict[str, Any] = {
         "scenarios": table_ii(results, group_of),
         "collisions": int(sum(r.measures["collisions"] for r in results)),
+        "by_construction": dict(BY_CONSTRUCTION),
         "contacts_robot_at_fault": int(sum(r.measures.get("contacts_robot_at_fault", 0.0) for r in results)),
         "contacts_person_into_robot": int(sum(r.measures.get("contacts_person_into_robot", 0.0) for r in results)),
         "trials": len(results),

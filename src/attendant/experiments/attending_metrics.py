@@ -89,6 +89,17 @@ MEASURES: dict[str, tuple[str, str]] = {
 """Every measure: the question it answers and which direction is better."""
 
 
+BY_CONSTRUCTION: dict[str, str] = {
+    "final_distance_error_m": "its reference, 0.5 m, is the waiting position's own d_g",
+    "final_bearing_error_deg": "its reference, 45 deg, is the waiting position's own front-left/right angle",
+    "screen_in_reach": "its band around 0.5 m is the waiting position's own d_g",
+    "social_time_s": "its 1.2 m is the waiting position's own social distance d_sd",
+}
+"""Measures whose reference is a constant of the adaptive policy itself: the adaptive condition
+meets them by construction, so their differences say that the policy does what it was built to
+do, not that it is better by an independent yardstick. The report and the summary flag them."""
+
+
 def measure_definitions(cfg: MetricsConfig | None = None) -> dict[str, str]:
     """One line per measure of :data:`MEASURES`: what it counts, with ``cfg``'s thresholds."""
     c = cfg or MetricsConfig()

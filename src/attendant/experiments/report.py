@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from attendant.experiments.attending_metrics import MEASURES, measure_definitions
+from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES, measure_definitions
 from attendant.experiments.trial import OUTCOMES, TrialResult
 from attendant.viz.score_maps import plot_score_maps
 from attendant.viz.trajectories import plot_trials
@@ -160,7 +160,11 @@ def write_report(
         "",
     ]
     definitions = measure_definitions()
-    lines += [f"- `{k}` ({q}, {better} is better): {definitions[k]}" for k, (q, better) in MEASURES.items()]
+    lines += [
+        f"- `{k}` ({q}, {better} is better): {definitions[k]}"
+        + (f" (**by construction**: {BY_CONSTRUCTION[k]})" if k in BY_CONSTRUCTION else "")
+        for k, (q, better) in MEASURES.items()
+    ]
     lines += [""]
     if summary.get("groups"):
         lines += ["## Groups: outcomes per family and split", "", groups_markdown(summary["groups"]), ""]
