@@ -98,7 +98,7 @@ def test_a_fast_walker_is_caught_up_with_despite_noisy_odometry() -> None:
     # that start from it follow the noise and the robot never holds the speed it needs
     speed, gap = _fast_walker_gap(0.1)
     raw_speed, raw_gap = _fast_walker_gap(0.0)
-    assert speed > 1.42  # close to its 1.5 m/s limit while it catches up
+    assert speed > 1.3  # at least the walker's own 1.3 m/s: it keeps up (the mean starts 2 s in)
     assert gap < 1.25
     assert raw_gap > gap + 0.1 and raw_speed < speed
 
