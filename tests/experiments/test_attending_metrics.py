@@ -104,3 +104,32 @@ def test_the_measures_flagged_by_construction_are_those_on_the_policys_own_const
     assert metrics.approach_angle_deg == policy.front_left_deg and "final_bearing_error_deg" in BY_CONSTRUCTION
     assert metrics.social_m == policy.social_distance_m and "social_time_s" in BY_CONSTRUCTION
     assert "intimate_time_s" not in BY_CONSTRUCTION and "collisions" not in BY_CONSTRUCTION
+
+
+def test_arm_reach_from_the_seated_persons_shoulder_and_body_scale() -> None:
+    import dataclasses
+
+    from attendant.experiments.attending_metrics import MetricsConfig
+
+    # the torso centre at the origin facing +x: the left shoulder at (0, 0.2); the robot 1.0 m
+    # to the left of the torso: 0.8 m from that shoulder, 0.5 m to its edge, within a 0.65 m arm
+    robot = np.tile([0.0, 1.0], (5, 1))
+    log = dataclasses.replace(_log(robot, seated_from=0), target_body_xy_m=np.zeros((5, 2)))
+    m = trial_measures(log)
+    assert m["arm_reach_margin_m"] == pytest.approx(0.65 - (0.8 - 0.3))
+    small = dataclasses.replace(log, target_body_scale=0.5)  # shoulder at 0.1 m, arm 0.325 m
+    assert trial_measures(small)["arm_reach_margin_m"] == pytest.approx(0.325 - (0.9 - 0.3))
+    far = dataclasses.replace(log, robot_xy_m=np.tile([0.0, 2.0], (5, 1)))
+    assert trial_measures(far)["arm_reach_margin_m"] < 0.0  # out of reach
+    assert math.isnan(trial_measures(_log(robot, seated_from=0))["arm_reach_margin_m"])  # no torso logged
+    assert MetricsConfig().arm_length_m == 0.65
+
+
+def test_time_in_the_intimate_zone_of_other_people() -> None:
+    robot = np.tile([2.0, 0.0], (10, 1))
+    others = np.tile([2.3, 0.0], (10, 1, 1))  # 0.3 m away: intimate for the first 0.5 s
+    others[5:] = [[3.0, 0.0]]  # then 1.0 m: personal, not intimate
+    m = trial_measures(_log(robot, seated_from=20, others=others))
+    assert m["others_intimate_time_s"] == pytest.approx(0.5)
+    assert m["social_time_s"] == pytest.approx(1.0)
+    assert trial_measures(_log(robot, seated_from=20))["others_intimate_time_s"] == 0.0

@@ -30,7 +30,13 @@ from attendant.types import FloatArray, HumanState, wrap_angles
 
 @dataclass(frozen=True)
 class MetricsConfig:
-    """Thresholds of the measures (m, deg, s)."""
+    """Thresholds of the measures (m, deg, s).
+
+    ``arm_length_m`` and ``shoulder_half_width_m`` are an adult's at body scale 1 (shoulder to
+    fingertip, about 0.65-0.75 m in anthropometric tables: the lower end, and half the shoulder
+    breadth); both scale with the simulated person's ``body_scale``. ``robot_radius_m`` is the
+    robot's footprint: its screen is reachable when the person's hand reaches its edge.
+    """
 
     intimate_m: float = 0.45
     social_m: float = 1.2
@@ -40,6 +46,9 @@ class MetricsConfig:
     face_half_angle_deg: float = 30.0
     face_range_m: float = 2.0
     settle_radius_m: float = 0.1
+    arm_length_m: float = 0.65
+    shoulder_half_width_m: float = 0.2
+    robot_radius_m: float = 0.3
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -61,6 +70,8 @@ class TrialLog:
         clearance_m: ``(T,)`` distance from the robot's footprint edge to the nearest obstacle
             (map and seats); negative when overlapping.
         collided: ``(T,)`` whether the robot touched an obstacle or a person.
+        target_body_xy_m: ``(T, 2)`` the target's torso centre (None: not logged).
+        target_body_scale: the target's simulated body scale.
     """
 
     stamps_s: FloatArray
@@ -71,6 +82,8 @@ class TrialLog:
     others_xy_m: FloatArray
     clearance_m: FloatArray
     collided: np.ndarray
+    target_body_xy_m: FloatArray | None = None
+    target_body_scale: float = 1.0
 
 
 MEASURES: dict[str, tuple[str, str]] = {
@@ -79,8 +92,10 @@ MEASURES: dict[str, tuple[str, str]] = {
     "final_distance_error_m": ("consideration", "lower"),
     "final_bearing_error_deg": ("consideration", "lower"),
     "screen_in_reach": ("consideration", "higher"),
+    "arm_reach_margin_m": ("consideration", "higher"),
     "min_distance_to_others_m": ("awareness", "higher"),
     "social_time_s": ("awareness", "lower"),
+    "others_intimate_time_s": ("awareness", "lower"),
     "min_clearance_m": ("awareness", "higher"),
     "collisions": ("safety", "lower"),
     "path_length_m": ("efficiency", "lower"),
@@ -117,8 +132,17 @@ def measure_definitions(cfg: MetricsConfig | None = None) -> dict[str, str]:
             f"1 when the final distance is within {c.reach_tolerance_m:g} m of {c.reach_m:g} m and the bearing "
             "is under 90 deg (in front), else 0"
         ),
+        "arm_reach_margin_m": (
+            f"the seated target's reach beyond the robot's edge at the end (m; {c.arm_length_m:g} m arm from the nearer "
+            f"shoulder, {c.shoulder_half_width_m:g} m off the torso centre, both times the body scale; the robot's edge "
+            f"{c.robot_radius_m:g} m from its centre): positive, the screen is within the arm's reach, a reference "
+            "the policy does not use"
+        ),
         "min_distance_to_others_m": "the closest the robot's centre came to another person's (m)",
         "social_time_s": f"time (s) within {c.social_m:g} m of another person",
+        "others_intimate_time_s": (
+            f"time (s) within {c.intimate_m:g} m, Hall's intimate zone, of another person (a reference the policy does not use)"
+        ),
         "min_clearance_m": (
             "the smallest gap (m) between the robot's footprint and the map or a seat over the whole trial, "
             "its start pose included"
@@ -155,6 +179,23 @@ def time_to_rest_s(log: TrialLog, from_s: float, radius_m: float) -> float:
     return max(0.0, float(log.stamps_s[min(last_away + 1, len(log.stamps_s) - 1)] - from_s))
 
 
+def arm_reach_margin_m(log: TrialLog, cfg: MetricsConfig) -> float:
+    """How far (m) the seated target's hand reaches beyond the robot's edge at the log's end (NaN if unknown).
+
+    The shoulders are ``shoulder_half_width_m * scale`` either side of the torso centre, across
+    the body yaw; the arm is ``arm_length_m * scale`` long; the nearer shoulder counts.
+    """
+    if log.target_body_xy_m is None or not log.stamps_s.size:
+        return math.nan
+    scale = log.target_body_scale
+    centre = np.asarray(log.target_body_xy_m[-1], dtype=np.float64)
+    yaw = float(log.target_yaw_rad[-1])
+    across = np.array([-math.sin(yaw), math.cos(yaw)]) * cfg.shoulder_half_width_m * scale
+    robot = log.robot_xy_m[-1]
+    nearest = min(float(np.hypot(*(robot - (centre + side * across)))) for side in (1.0, -1.0))
+    return cfg.arm_length_m * scale - (nearest - cfg.robot_radius_m)
+
+
 def trial_measures(log: TrialLog, cfg: MetricsConfig | None = None) -> dict[str, float]:
     """All measures of :data:`MEASURES` for one trial (``nan`` where undefined)."""
     cfg = cfg or MetricsConfig()
@@ -174,18 +215,27 @@ def trial_measures(log: TrialLog, cfg: MetricsConfig | None = None) -> dict[str,
         out["final_distance_error_m"] = abs(final_d - cfg.reach_m)
         out["final_bearing_error_deg"] = abs(final_b - cfg.approach_angle_deg)
         out["screen_in_reach"] = float(abs(final_d - cfg.reach_m) <= cfg.reach_tolerance_m and final_b < 90.0)
+        out["arm_reach_margin_m"] = arm_reach_margin_m(log, cfg)
         seated_at = float(log.stamps_s[int(np.argmax(seated))])
         out["settle_time_s"] = time_to_rest_s(log, seated_at, cfg.settle_radius_m)
     else:
-        for key in ("final_distance_error_m", "final_bearing_error_deg", "screen_in_reach", "settle_time_s"):
+        for key in (
+            "final_distance_error_m",
+            "final_bearing_error_deg",
+            "screen_in_reach",
+            "arm_reach_margin_m",
+            "settle_time_s",
+        ):
             out[key] = math.nan
     if log.others_xy_m.size:
         d_others = np.linalg.norm(log.others_xy_m - log.robot_xy_m[:, None, :], axis=2).min(axis=1)
         out["min_distance_to_others_m"] = float(d_others.min())
         out["social_time_s"] = float(np.sum(dt[d_others < cfg.social_m]))
+        out["others_intimate_time_s"] = float(np.sum(dt[d_others < cfg.intimate_m]))
     else:
         out["min_distance_to_others_m"] = math.nan
         out["social_time_s"] = 0.0
+        out["others_intimate_time_s"] = 0.0
     out["min_clearance_m"] = float(np.min(log.clearance_m)) if log.clearance_m.size else math.nan
     starts = np.diff(log.collided.astype(np.int8), prepend=0) > 0
     out["collisions"] = float(np.count_nonzero(starts))

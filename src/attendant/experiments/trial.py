@@ -210,7 +210,13 @@ def contact_event(truth: GroundTruth, recent: Sequence[GroundTruth] = ()) -> dic
     return event
 
 
-SITTING_MEASURES = ("final_distance_error_m", "final_bearing_error_deg", "screen_in_reach", "settle_time_s")
+SITTING_MEASURES = (
+    "final_distance_error_m",
+    "final_bearing_error_deg",
+    "screen_in_reach",
+    "arm_reach_margin_m",
+    "settle_time_s",
+)
 """The measures of :func:`~attendant.experiments.attending_metrics.trial_measures` taken per sitting episode."""
 
 
@@ -224,6 +230,8 @@ def _slice_log(log: TrialLog, lo: int, hi: int) -> TrialLog:
         others_xy_m=log.others_xy_m[lo:hi],
         clearance_m=log.clearance_m[lo:hi],
         collided=log.collided[lo:hi],
+        target_body_xy_m=None if log.target_body_xy_m is None else log.target_body_xy_m[lo:hi],
+        target_body_scale=log.target_body_scale,
     )
 
 
@@ -322,7 +330,9 @@ def run_trial(
         scenario.grid, scenario.seats, att_cfg, initial_pose=scenario.robot_start, seed=seed, hcrf=hcrf
     )
     n_others = len(truth.people) - 1
-    rows: dict[str, list[Any]] = {k: [] for k in ("t", "robot", "target", "yaw", "state", "others", "clear", "hit")}
+    rows: dict[str, list[Any]] = {
+        k: [] for k in ("t", "robot", "target", "yaw", "body", "state", "others", "clear", "hit")
+    }
     est: list[tuple[float, float]] = []
     states: list[HumanState] = []
     cycle_ms: list[float] = []
@@ -355,6 +365,7 @@ def run_trial(
         rows["robot"].append((truth.robot.x_m, truth.robot.y_m))
         rows["target"].append(txy)
         rows["yaw"].append(tyaw)
+        rows["body"].append((truth.target.pose.x_m, truth.target.pose.y_m))
         rows["state"].append(truth.target.state)
         rows["others"].append([(p.pose.x_m, p.pose.y_m) for p in truth.people if not p.is_target])
         rows["clear"].append(min(truth.clearance_map_m, truth.clearance_seats_m))
@@ -402,6 +413,8 @@ def run_trial(
         others_xy_m=np.asarray(rows["others"], dtype=np.float64).reshape(len(rows["t"]), n_others, 2),
         clearance_m=np.asarray(rows["clear"], dtype=np.float64),
         collided=np.asarray(rows["hit"], dtype=bool),
+        target_body_xy_m=np.asarray(rows["body"], dtype=np.float64).reshape(-1, 2),
+        target_body_scale=env.person_params(scenario.target.person_id).body_scale,
     )
     measures = trial_measures(log, cfg.metrics)
     measures["contacts_robot_at_fault"] = float(sum(c["fault"] == "robot" for c in contacts))

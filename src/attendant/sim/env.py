@@ -30,6 +30,7 @@ from attendant.sim.config import SimConfig
 from attendant.sim.humans import (
     BodyState,
     PersonModel,
+    PersonParams,
     initial_state,
     plan_tasks,
     sample_params,
@@ -286,6 +287,13 @@ class SimEnv:
             legs_d = float(point_circles_distance(x, y, dyn.circle_xy_m, dyn.circle_radius_m).min())
             people_c = min(torso_d, legs_d) - r
         return map_c, seat_c, people_c
+
+    def person_params(self, person_id: str) -> PersonParams:
+        """The body and gait drawn for ``person_id`` this episode (after :meth:`reset`); KeyError if absent."""
+        for model in self._models:
+            if model.person_id == person_id:
+                return model.params
+        raise KeyError(person_id)
 
     def truth(self) -> GroundTruth:
         """The ground truth of the current state."""
