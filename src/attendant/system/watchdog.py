@@ -114,8 +114,9 @@ class HealthVerdict:
     Attributes:
         reaction: what the robot does.
         reason: the fault in words, with its numbers ("" when healthy).
-        fault: the fault's kind and source (e.g. ``"odometry stale"``, ``"scan blind: front"``),
-            stable while the same fault lasts; "" when healthy.
+        fault: the fault's kind (e.g. ``"odometry stale"``, ``"scan blind"``; the scanner is
+            named in ``reason``), stable while the same fault lasts, on one scanner or several;
+            "" when healthy.
     """
 
     reaction: Reaction = Reaction.CARRY_ON
@@ -210,7 +211,7 @@ class SensorHealth:
                     if not math.isfinite(age)
                     else f"scan from {frame} is {age * 1000:.0f} ms old"
                 )
-                return HealthVerdict(Reaction.STOP, what, f"scan stale: {frame}")
+                return HealthVerdict(Reaction.STOP, what, "scan stale")
         odom_verdict = self._judge_odometry(odometry, stamp_s)
         if odom_verdict.reaction is Reaction.STOP:
             return odom_verdict
@@ -222,33 +223,31 @@ class SensorHealth:
         cfg = self.config
         name = scan.frame_id or "a scanner"
         if not math.isfinite(scan.stamp_s):
-            return HealthVerdict(Reaction.STOP, f"scan from {name} has no valid stamp", f"scan stamp: {name}")
+            return HealthVerdict(Reaction.STOP, f"scan from {name} has no valid stamp", "scan stamp")
         if scan.num_beams == 0:
-            return HealthVerdict(Reaction.STOP, f"scan from {name} is empty", f"scan empty: {name}")
+            return HealthVerdict(Reaction.STOP, f"scan from {name} is empty", "scan empty")
         expected = expected_beams(scan)
         if expected is not None and abs(scan.num_beams - expected) > 1:
             return HealthVerdict(
                 Reaction.STOP,
                 f"scan from {name} has {scan.num_beams} beams, its angle range gives {expected}",
-                f"scan beams: {name}",
+                "scan beams",
             )
         usual = self._beams.get(scan.frame_id)
         if usual is not None and scan.num_beams != usual:
             return HealthVerdict(
                 Reaction.STOP,
                 f"scan from {name} has {scan.num_beams} beams, the scanner gave {usual} before",
-                f"scan beams: {name}",
+                "scan beams",
             )
         share = valid_share(scan)
         if share < cfg.min_valid_share:
-            return HealthVerdict(
-                Reaction.STOP, f"scan from {name} is blind: {share:.0%} valid beams", f"scan blind: {name}"
-            )
+            return HealthVerdict(Reaction.STOP, f"scan from {name} is blind: {share:.0%} valid beams", "scan blind")
         self._beams.setdefault(scan.frame_id, scan.num_beams)
         self._newest_scan_s[scan.frame_id] = max(self._newest_scan_s.get(scan.frame_id, -math.inf), scan.stamp_s)
         if share < cfg.slow_valid_share:
             return HealthVerdict(
-                Reaction.SLOW, f"scan from {name} is degraded: {share:.0%} valid beams", f"scan degraded: {name}"
+                Reaction.SLOW, f"scan from {name} is degraded: {share:.0%} valid beams", "scan degraded"
             )
         return HEALTHY
 
