@@ -111,3 +111,28 @@ def _spin(node: Node, condition, timeout_s: float) -> None:
     deadline = time.monotonic() + timeout_s
     while not condition() and time.monotonic() < deadline:
         node.spin_once(0.02)
+
+
+def test_ros2_sim_stops_on_a_signal_with_its_summary_and_a_complete_recording(tmp_path: Path) -> None:
+    from attendant.io.recording import read_recording
+
+    bag = tmp_path / "sim_rec"
+    cmd = [sys.executable, "-m", "attendant.cli", "ros2", "sim", "scenario1", "--duration", "30", "--json"]
+    cmd += ["--domain-id", str(free_domain()), "--record", str(bag)]
+    env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
+    ignore = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731 (as a background job of a script)
+    sim = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ignore)
+    try:
+        assert sim.stderr is not None
+        time.sleep(4.0)  # it runs in real time: about 2 s of simulation after start-up
+        sim.send_signal(signal.SIGINT)
+        out, err = sim.communicate(timeout=20)
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+    assert sim.returncode == 0, err
+    summary = json.loads(out)
+    assert summary["interrupted"] is True and 0 < summary["steps"] < 30 * 40
+    meta = (bag / "metadata.yaml").read_text()
+    count = sum(1 for _ in read_recording(bag))
+    assert count == summary["recorded_messages"] > 0 and f"message_count: {count}" in meta

@@ -160,6 +160,7 @@ def _add_sim(parser: argparse.ArgumentParser) -> None:
 def _run_sim(args: argparse.Namespace) -> int:
     _require_cyclonedds()
     _setup_logging()
+    _stop_on_signals()
     from attendant.io.ros2.sim_node import SimNode, SimNodeConfig
 
     scenario = _load_scenario(args.scenario)
@@ -181,12 +182,18 @@ def _run_sim(args: argparse.Namespace) -> int:
             logging.getLogger("attendant.ros2.sim").warning(
                 "no subscriber to every scan topic after %.1f s; starting anyway", args.wait_for_subscribers
             )
-        summary = sim.run(args.seed)
+        interrupted = False
+        try:
+            summary = sim.run(args.seed)
+        except KeyboardInterrupt:  # Ctrl-C, SIGINT or SIGTERM: the run so far is the result
+            summary, interrupted = sim.summary, True
     finally:
         sim.close()
         if recorder is not None:
             recorder.close()
     result = {"scenario": scenario.name, "seed": args.seed, "domain_id": node_config.domain_id, **summary.as_dict()}
+    if interrupted:
+        result["interrupted"] = True
     if recorder is not None:
         result["recorded_messages"] = recorder.message_count
         result["recording"] = str(args.record)
