@@ -280,21 +280,7 @@ class Attendant:
             self._trajectory = None
             self._plan_goal = None
             cmd, stopped_by = self._guard(STOP, "letting the target pass", frame)
-            return CycleReport(
-                stamp_s,
-                cmd,
-                pose,
-                d.tracks,
-                d.target,
-                d.lock,
-                self._state,
-                ActionKind.HOLD,
-                None,
-                None,
-                self._memory.waiting,
-                stopped_by,
-                "letting the target pass",
-            )
+            return self._report(stamp_s, cmd, pose, d.tracks, d.target, d.lock, ActionKind.HOLD, None, stopped_by)
         pursued = self._pursue(frame, d.stamp_s, d.goal) if d.action is ActionKind.FOLLOW else None
         if pursued is not None:
             cmd, stopped_by = pursued
