@@ -18,6 +18,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability, QosReliability
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
+from tiny_disk import capped_file_init
 
 from attendant.errors import InputFileError
 from attendant.io.recording import McapRecorder, read_recording, recover_recording
@@ -136,34 +137,12 @@ def _write(path: Path, data: bytes) -> Path:
     return path
 
 
-class _TinyDisk:
-    """An unbuffered file that cannot grow past ``capacity`` bytes: writes past it are partial, then ENOSPC."""
-
-    def __init__(self, raw: io.FileIO, capacity: int) -> None:
-        self.raw = raw
-        self.capacity = capacity
-
-    def __getattr__(self, name: str) -> object:
-        return getattr(self.raw, name)
-
-    def write(self, data: memoryview) -> int:
-        room = self.capacity - self.raw.tell()
-        if room <= 0:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return self.raw.write(data[:room])
-
-
 def test_a_full_disk_stops_the_recording_and_leaves_a_readable_bag(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
     from attendant.io import recording
 
-    real_init = recording._CompleteFile.__init__
-
-    def tiny(self: recording._CompleteFile, path: Path) -> None:
-        real_init(self, path)
-        self._raw = _TinyDisk(self._raw, 60_000)
-
+    tiny = capped_file_init(60_000)
     monkeypatch.setattr(recording._CompleteFile, "__init__", tiny)
     messages = _messages(20)
     written = 0

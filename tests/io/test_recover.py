@@ -1,6 +1,5 @@
 """`attendant ros2 recover`: never changes the recording, refuses an existing output without --force, atomic."""
 
-import errno
 import hashlib
 import io
 import logging
@@ -18,6 +17,7 @@ import pytest
 import yaml
 from mcap.writer import CompressionType, Writer
 from rosbags.rosbag2 import Reader
+from tiny_disk import capped_file_init
 
 from attendant.cli import main
 from attendant.errors import AttendantError, InputFileError
@@ -197,30 +197,8 @@ def test_a_malformed_record_ends_the_readable_part_with_a_warning(
     assert f"record at byte {len(good)} is malformed" in caplog.text
 
 
-class _TinyDisk:
-    """An unbuffered file that cannot grow past ``capacity`` bytes: writes past it are partial, then ENOSPC."""
-
-    def __init__(self, raw: io.FileIO, capacity: int) -> None:
-        self.raw = raw
-        self.capacity = capacity
-
-    def __getattr__(self, name: str) -> object:
-        return getattr(self.raw, name)
-
-    def write(self, data: memoryview) -> int:
-        room = self.capacity - self.raw.tell()
-        if room <= 0:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return self.raw.write(data[:room])
-
-
 def test_a_full_disk_or_an_interrupt_leaves_no_output(rec_dir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    real_init = recording._CompleteFile.__init__
-
-    def tiny(self: recording._CompleteFile, path: Path) -> None:
-        real_init(self, path)
-        self._raw = _TinyDisk(self._raw, 30_000)
-
+    tiny = capped_file_init(30_000)
     before = _tree(rec_dir)
     with monkeypatch.context() as m:
         m.setattr(recording._CompleteFile, "__init__", tiny)
