@@ -1,7 +1,7 @@
 """The ``attendant`` command line.
 
 Commands live in :mod:`attendant.commands`: each module there lists
-:class:`Command` objects whose ``path`` places them in the tree (``("bench", "sim")``
+:class:`~attendant.commands.common.Command` objects whose ``path`` places them in the tree (``("bench", "sim")``
 is ``attendant bench sim``). User errors (:class:`~attendant.errors.AttendantError`)
 and the operating system's refusals (``OSError``: an ``--out`` on a read-only file
 system, a full disk) print one line to stderr naming the path and exit with status 2;
@@ -12,57 +12,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import pkgutil
 import sys
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Sequence
 
 from attendant import __version__
+from attendant.commands.common import Command
 from attendant.errors import AttendantError, os_error_text
-
-
-@dataclass(frozen=True)
-class Command:
-    """One command: where it sits, its help, how it adds its arguments and how it runs.
-
-    ``run`` returns the process exit status.
-    """
-
-    path: tuple[str, ...]
-    help: str
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], int]
-
-
-def _int_at_least(text: str, minimum: int, kind: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a {kind} integer, got {text}") from None
-    if value < minimum:
-        raise argparse.ArgumentTypeError(f"expected a {kind} integer, got {value}")
-    return value
-
-
-def seed(text: str) -> int:
-    """An ``argparse`` type for seeds: a non-negative integer (numpy's generators take no other)."""
-    return _int_at_least(text, 0, "non-negative")
-
-
-def positive_int(text: str) -> int:
-    """An ``argparse`` type for counts such as ``--jobs``: an integer of at least 1."""
-    return _int_at_least(text, 1, "positive")
-
-
-def emit(result: Mapping[str, Any], as_json: bool) -> None:
-    """Print a command's result: one JSON object on stdout, or one ``key: value`` line per entry."""
-    if as_json:
-        print(json.dumps(result))
-    else:
-        for key, value in result.items():
-            print(f"{key}: {value}")
 
 
 def discover_commands() -> list[Command]:

@@ -9,25 +9,12 @@ import numpy as np
 import pytest
 from nav_test_maps import room
 
-from attendant.navigation import benchmark
-from attendant.navigation.benchmark import ColdResult, paired_comparison, stop_and_go_timing
+from attendant.evaluation.navigation import benchmark, rest_to_rest, rrtstar
+from attendant.evaluation.navigation.length_reference import length_reference
+from attendant.evaluation.navigation.plan_scores import ColdResult, paired_comparison
+from attendant.evaluation.navigation.problems import PlanningProblem
 from attendant.navigation.collision import CollisionChecker, PredictedPerson
-from attendant.navigation.planner import PlannerConfig
 from attendant.types import Pose2D
-
-
-def test_stop_and_go_stays_on_the_polyline_within_the_limits() -> None:
-    cfg = PlannerConfig()
-    poly = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 0.4]])
-    traj = stop_and_go_timing(poly, cfg)
-    on_first = np.isclose(traj.y_m, 0.0) & (traj.x_m <= 3.0 + 1e-12)
-    on_second = np.isclose(traj.x_m, 3.0) & (traj.y_m >= -1e-12) & (traj.y_m <= 0.4 + 1e-12)
-    assert np.all(on_first | on_second)
-    assert np.hypot(traj.vx_mps, traj.vy_mps).max() <= cfg.max_speed_mps + 1e-12
-    assert np.hypot(*traj.accelerations().T).max() <= cfg.max_accel_mps2 + 1e-9
-    assert np.allclose([traj.x_m[-1], traj.y_m[-1], traj.vx_mps[-1], traj.vy_mps[-1]], [3.0, 0.4, 0.0, 0.0])
-    # 3 m: 1 s up to 1 m/s, 2 s cruise, 1 s down; 0.4 m: triangular, 2 * sqrt(0.4) s.
-    assert abs(traj.duration_s - (4.0 + 2 * np.sqrt(0.4))) < 1e-9
 
 
 def test_paired_comparison_counts_only_problems_both_solved() -> None:
@@ -64,57 +51,54 @@ def test_the_benchmark_runs_the_closed_loops_planner_settings() -> None:
 def test_the_length_reference_is_the_shortest_path_for_the_footprint() -> None:
     grid = room(8.0, 5.0, boxes=False)
     goal = Pose2D(6.5, 2.5, 0.0)
-    free = benchmark.length_reference(grid, goal, [], LOOP)
+    free = length_reference(grid, goal, [], LOOP)
     # straight and slanted runs: the distance into the goal's 0.1 m disc
     assert free.length_from(1.5, 2.5) == pytest.approx(5.0 - LOOP.goal_tolerance_m, abs=0.005)
     assert free.length_from(1.5, 1.5) == pytest.approx(math.hypot(5.0, 1.0) - LOOP.goal_tolerance_m, abs=0.005)
     # a standing person midway: tangent, arc of the keep-out circle (0.3 + 0.3 + 0.15 m), tangent
-    standing = benchmark.length_reference(grid, goal, [PredictedPerson(4.0, 2.5, 0.0, 0.0, 0.3)], LOOP)
+    standing = length_reference(grid, goal, [PredictedPerson(4.0, 2.5, 0.0, 0.0, 0.3)], LOOP)
     a, r = 2.5, 0.75
     detour = 2 * math.sqrt(a * a - r * r) + r * (math.pi - 2 * math.acos(r / a)) - LOOP.goal_tolerance_m
     assert standing.length_from(1.5, 2.5) == pytest.approx(detour, abs=0.025)
     # walking people are not in it (waiting for them costs no length); off the free space it is infinite
-    walking = benchmark.length_reference(grid, goal, [PredictedPerson(4.0, 2.5, 1.0, 0.0, 0.3)], LOOP)
+    walking = length_reference(grid, goal, [PredictedPerson(4.0, 2.5, 1.0, 0.0, 0.3)], LOOP)
     assert walking.length_from(1.5, 2.5) == pytest.approx(free.length_from(1.5, 2.5))
     assert math.isinf(free.length_from(0.2, 2.5))  # 0.15 m from the wall, inside the 0.45 m clearance
 
 
 def test_rest_to_rest_edges_take_exactly_their_time_within_the_limits() -> None:
     d = 3.0
-    fastest = benchmark.rest_to_rest_min_time(d, LOOP)
+    fastest = rest_to_rest.rest_to_rest_min_time(d, LOOP)
     assert fastest == pytest.approx(d / LOOP.max_speed_mps + LOOP.max_speed_mps / LOOP.max_accel_mps2)
     for duration in (fastest, fastest + 2.0):
         t = np.linspace(0.0, duration, 2001)
-        s, v = benchmark.rest_to_rest_profile(d, duration, t, LOOP)
+        s, v = rest_to_rest.rest_to_rest_profile(d, duration, t, LOOP)
         assert s[0] == 0.0 and s[-1] == pytest.approx(d) and v[0] == 0.0 and v[-1] == pytest.approx(0.0, abs=1e-9)
         assert v.max() <= LOOP.max_speed_mps + 1e-9
         assert np.abs(np.diff(v) / np.diff(t)).max() <= LOOP.max_accel_mps2 + 1e-6
         assert np.all(np.diff(s) >= -1e-12)
-    # at its shortest time it is the stop-and-go timing the old baseline used
-    traj = stop_and_go_timing(np.array([[0.0, 0.0], [d, 0.0]]), LOOP)
-    assert traj.duration_s == pytest.approx(fastest)
 
 
 def test_an_edge_is_valid_only_forward_in_time_within_the_limits_and_clear_of_people() -> None:
     grid = room(8.0, 5.0, boxes=False)
     a, b = (1.5, 2.5), (6.5, 2.5)
     empty = CollisionChecker.build(grid, [], 0.3, 0.45, 0.15, 8.0, 0.2)
-    slowest_ok = benchmark.rest_to_rest_min_time(5.0, LOOP)
-    assert benchmark.edge_valid(empty, a, b, 0.0, slowest_ok + 0.01, LOOP)
-    assert not benchmark.edge_valid(empty, a, b, 0.0, slowest_ok - 0.1, LOOP)  # too fast for the limits
-    assert not benchmark.edge_valid(empty, b, a, 5.0, 1.0, LOOP)  # backwards in time
+    slowest_ok = rest_to_rest.rest_to_rest_min_time(5.0, LOOP)
+    assert rest_to_rest.edge_valid(empty, a, b, 0.0, slowest_ok + 0.01, LOOP)
+    assert not rest_to_rest.edge_valid(empty, a, b, 0.0, slowest_ok - 0.1, LOOP)  # too fast for the limits
+    assert not rest_to_rest.edge_valid(empty, b, a, 5.0, 1.0, LOOP)  # backwards in time
     # a person crossing the segment's middle at 2 s: the edge that passes there then is invalid,
     # the same edge 10 s later is valid (the walker has gone by)
     crossing = CollisionChecker.build(grid, [PredictedPerson(4.0, 0.5, 0.0, 1.0, 0.3)], 0.3, 0.45, 0.15, 20.0, 0.2)
     duration = slowest_ok + 0.01  # the profile is symmetric: the middle at half time
-    assert not benchmark.edge_valid(crossing, a, b, 2.0 - duration / 2, 2.0 + duration / 2, LOOP)
-    assert benchmark.edge_valid(crossing, a, b, 10.0, 10.0 + duration, LOOP)
+    assert not rest_to_rest.edge_valid(crossing, a, b, 2.0 - duration / 2, 2.0 + duration / 2, LOOP)
+    assert rest_to_rest.edge_valid(crossing, a, b, 10.0, 10.0 + duration, LOOP)
 
 
 def test_a_schedule_becomes_a_trajectory_through_its_waypoints_at_its_times() -> None:
     pts = np.array([[1.0, 1.0], [3.0, 1.0], [3.0, 2.0]])
     times = np.array([0.0, 4.0, 7.0])
-    traj = benchmark.scheduled_trajectory(pts, times, LOOP)
+    traj = rest_to_rest.scheduled_trajectory(pts, times, LOOP)
     for p, t in zip(pts, times, strict=True):
         k = int(np.argmin(np.abs(traj.t_s - t)))
         assert traj.t_s[k] == pytest.approx(t) and np.allclose(traj.positions[k], p)
@@ -123,23 +107,23 @@ def test_a_schedule_becomes_a_trajectory_through_its_waypoints_at_its_times() ->
     assert traj.length_m == pytest.approx(3.0)
 
 
-def _crossing_problem() -> benchmark.PlanningProblem:
+def _crossing_problem() -> PlanningProblem:
     """A room with a person walking across the straight way a little after the robot would pass."""
     grid = room(8.0, 5.0, boxes=False)
     walker = PredictedPerson(4.0, 4.3, 0.0, -0.8, 0.3)  # crosses y = 2.5 at about 2.2 s
-    return benchmark.PlanningProblem("room", grid, Pose2D(1.5, 2.5, 0.0), Pose2D(6.5, 2.5, 0.0), (walker,))
+    return PlanningProblem("room", grid, Pose2D(1.5, 2.5, 0.0), Pose2D(6.5, 2.5, 0.0), (walker,))
 
 
 @needs_ompl
 def test_space_time_rrtstar_sees_the_walker_where_it_will_be() -> None:
     prob = _crossing_problem()
     checker = CollisionChecker.build(prob.grid, prob.people, 0.3, 0.45, 0.15, 8.0, 0.2)
-    fastest = benchmark.rest_to_rest_min_time(5.0, LOOP)
+    fastest = rest_to_rest.rest_to_rest_min_time(5.0, LOOP)
     # straight at full speed meets the walker (seen frozen where it starts, the way would look clear)
-    assert not benchmark.edge_valid(checker, (1.5, 2.5), (6.5, 2.5), 0.0, fastest + 0.01, LOOP)
+    assert not rest_to_rest.edge_valid(checker, (1.5, 2.5), (6.5, 2.5), 0.0, fastest + 0.01, LOOP)
     assert checker.valid_point(4.0, 2.5, 0.0)
     ref = prob.length_reference(LOOP)
-    out, per_problem = benchmark.run_rrtstar([prob], [ref], LOOP, [0.3], seed=0)
+    out, per_problem = rrtstar.run_rrtstar([prob], [ref], LOOP, [0.3], seed=0)
     assert out["available"] and "space-time" in out["people_model"]
     assert out["success_rate"] == 1.0 and per_problem[0].ratio is not None
     assert per_problem[0].ratio >= 1.0 - 0.01  # never shorter than the lower bound (up to the grid)
@@ -170,5 +154,5 @@ def test_without_ompl_rrtstar_is_reported_unavailable(monkeypatch: pytest.Monkey
 
     monkeypatch.setattr(builtins, "__import__", no_ompl)
     prob = _crossing_problem()
-    out, per_problem = benchmark.run_rrtstar([prob], [prob.length_reference(LOOP)], LOOP, [0.01], seed=0)
+    out, per_problem = rrtstar.run_rrtstar([prob], [prob.length_reference(LOOP)], LOOP, [0.01], seed=0)
     assert out["available"] is False and "not installed" in out["reason"] and per_problem == []

@@ -202,6 +202,20 @@ def test_a_detections_csv_of_another_bag_is_refused(tmp_path: Path, capsys: pyte
     assert "no stamp_ns matches a labelled scan" in capsys.readouterr().err
 
 
+def test_detection_rows_read_back_by_scan_stamp(tmp_path: Path) -> None:
+    from attendant.io.detections_csv import CSV_HEADER, detection_row, read_detections_csv
+    from attendant.types import Detection, DetectionKind
+
+    def leg(x_m: float, y_m: float, score: float) -> Detection:
+        return Detection(0.0, "laser", x_m, y_m, score, DetectionKind.LEG)
+
+    rows = [detection_row(100, leg(1.23456, -0.5, 0.91234)), detection_row(100, leg(2.0, 0.25, 0.5))]
+    assert rows[0] == "100,1.2346,-0.5000,0.9123\n"
+    path = tmp_path / "legs.csv"
+    path.write_text(CSV_HEADER + "\n" + "".join(rows) + "\n" + detection_row(7, leg(0.0, 1.0, 1.0)))
+    assert read_detections_csv(path) == {100: [(1.2346, -0.5), (2.0, 0.25)], 7: [(0.0, 1.0)]}
+
+
 def test_detections_within_a_label_on_real_data(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bag = LEG_TRACKER / "positive_4_extracted.bag"
     if not bag.is_file():

@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 from attendant.cli import main
-from attendant.sim.bench import occupied_rectangles
+from attendant.evaluation.sim.irsim_scene import occupied_rectangles
 from attendant.types import Pose2D
 from attendant.world.scenario import resolve_scenario
 
@@ -92,7 +92,7 @@ def test_occupied_rectangles_cover_exactly_the_occupied_cells():
 
 
 def test_bench_sim_json_without_irsim(monkeypatch, capsys):
-    import attendant.sim.bench as bench
+    import attendant.evaluation.sim.bench as bench
 
     monkeypatch.setattr(bench, "irsim_available", lambda: False)
     assert main(["bench", "sim", "--json", "--steps", "3"]) == 0

@@ -10,18 +10,13 @@ import numpy as np
 import pytest
 
 from attendant.errors import InputFileError
+from attendant.sim.body import sample_params, torso_outline
 from attendant.sim.config import HumanConfig
 from attendant.sim.env import SimEnv
-from attendant.sim.humans import (
-    PersonModel,
-    initial_state,
-    plan_tasks,
-    sample_params,
-    step_person,
-    torso_outline,
-)
+from attendant.sim.humans import PersonModel, initial_state, step_person
 from attendant.sim.pedestrians import ANNOTATION_PERIOD_S, load_obsmat, pedestrian_path
 from attendant.sim.shapes import PeopleGeometry, seat_obstacles
+from attendant.sim.tasks import plan_tasks
 from attendant.types import HumanState, Pose2D, Twist2D
 from attendant.world.furniture import Seat, SeatKind
 from attendant.world.scenario import PersonSpec, Sit, StandUp, Walk, load_scenario, resolve_scenario

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from attendant.navigation.localization import scan_endpoints_base
+from attendant.safety.scan_points import scan_points_map
 from attendant.system.config import AttendantConfig
-from attendant.system.scan_points import scan_points_map
 from attendant.types import LaserScan, Pose2D
 
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from attendant.system.safety import SeatedTimer, SeparationConfig, limit_closing_speed, limit_speed_to_points
+from attendant.safety.separation import SeatedTimer, SeparationConfig, limit_closing_speed, limit_speed_to_points
 from attendant.types import Pose2D, Track, Twist2D
 
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from attendant.system.watchdog import HealthVerdict, Reaction, SensorHealth, WatchdogConfig, expected_beams
+from attendant.safety.watchdog import HealthVerdict, Reaction, SensorHealth, WatchdogConfig, expected_beams
 from attendant.types import LaserScan, Odometry, Pose2D
 
 N = 201

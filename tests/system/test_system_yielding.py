@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from attendant.system.safety import SeparationConfig, limit_closing_speed
-from attendant.system.yielding import YieldConfig, stand_aside, yield_velocity
+from attendant.safety.separation import SeparationConfig, limit_closing_speed
+from attendant.safety.yielding import YieldConfig, stand_aside, yield_velocity
 from attendant.types import FloatArray, Pose2D, Track, Twist2D
 
 CFG = YieldConfig()

@@ -135,7 +135,7 @@ def test_real_recording_in_the_odometry_frame(capsys: pytest.CaptureFixture[str]
     bag = _data_root() / "leg_tracker_benchmarks" / "general_tracking_moving_1.bag.zip"
     if not bag.exists():
         pytest.skip(f"real data absent: {bag}")
-    from attendant.tracking.recording import load_recording
+    from attendant.io.tracking_bags import load_recording
 
     rec = load_recording(bag, "/scan", "/odom", "/ground_truth_people_tracks")
     assert rec.fixed_frame == "odom" and rec.sensor_poses is not None

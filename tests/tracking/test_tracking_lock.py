@@ -1,13 +1,14 @@
-"""The target lock: acquisition, a 2 s occlusion by a crossing bystander, no transfer to a bystander."""
+"""The target lock, rule by rule (the rules are listed in :mod:`attendant.tracking.lock`)."""
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 
-from attendant.tracking.bench import StraightWalker
+from attendant.evaluation.tracking.bench import StraightWalker
 from attendant.tracking.lock import LockConfig, TargetLock
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
 from attendant.types import Detection, LockState, Pose2D, Track
@@ -25,60 +26,36 @@ def _dets(people: list[StraightWalker], t: float, rng: np.random.Generator, hidd
     return out
 
 
-def _run(tracker_cfg: TrackerConfig, occlusion: tuple[float, float], steps: int) -> tuple[list, TargetLock, list]:
-    rng = np.random.default_rng(7)
-    target = StraightWalker((2.0, 0.0), (0.6, 0.0))
-    # The bystander walks across the line of sight at the target's range and stays near it.
-    bystander = StraightWalker((2.8, -2.4), (0.6, 1.2))
-    tracker = PeopleTracker(tracker_cfg)
-    lock = TargetLock(LockConfig())
-    log = []
-    for k in range(steps):
-        t = k * DT
-        hidden = {0} if occlusion[0] <= t < occlusion[1] else set()
-        tracks = tracker.update(_dets([target, bystander], t, rng, hidden), t, None)
-        state = lock.update(tracks, t, None)
-        est = lock.target()
-        log.append((t, state, lock.target_id, est, target.position(t), bystander.position(t)))
-    return log, lock, tracks
+def _track(
+    track_id: int, t: float, x: float, y: float, vx: float = 0.0, vy: float = 0.0, *, coasting: bool = False
+) -> Track:
+    """A track at ``(x, y)`` m moving at ``(vx, vy)`` m/s, with a covariance of 0.01 on the diagonal."""
+    return Track(track_id, t, "map", x, y, vx, vy, 0.0, np.eye(5) * 0.01, 1.0, coasting)
 
 
-@pytest.mark.parametrize("max_coast_s", [2.5, 1.0])  # the tracker bridges the gap, or the lock re-acquires
-def test_lock_survives_a_two_second_occlusion_by_a_crossing_bystander(max_coast_s: float) -> None:
-    log, lock, _ = _run(TrackerConfig(max_coast_s=max_coast_s), occlusion=(1.5, 3.5), steps=120)
-    states = [s for _, s, *_ in log]
-    assert LockState.COASTING in states[30:70]
-    for t, state, _, est, (tx, ty), _bystander in log:
-        if t < 0.3:
-            continue
-        assert est is not None
-        err = math.hypot(est.x_m - tx, est.y_m - ty)
-        if state is LockState.LOCKED:
-            assert err < 0.3, (t, err)  # locked means on the target, never on the bystander
-        else:
-            assert err < 1.5, (t, err)
-    assert states[-1] is LockState.LOCKED
-    assert (lock.reacquisitions > 0) == (max_coast_s < 2.0)
+def _predicted_x(x_m: float, vx_mps: float, unseen_s: float) -> float:
+    """The lock's extrapolation of a target last measured at ``x_m`` (default ``coast_velocity_time_s`` 1 s)."""
+    return x_m + vx_mps * (1.0 - math.exp(-unseen_s))
 
 
-def test_lock_is_not_transferred_to_a_bystander_when_the_target_vanishes() -> None:
-    rng = np.random.default_rng(8)
-    target = StraightWalker((2.0, 0.0), (0.0, 0.0))
-    bystander = StraightWalker((2.0, 0.8), (0.0, 0.0))
-    tracker = PeopleTracker(TrackerConfig(max_coast_s=1.0))
-    lock = TargetLock(LockConfig(lost_after_s=2.0, still_lost_after_s=2.0))
-    states = []
-    for k in range(140):
-        t = k * DT
-        hidden = {0} if t >= 2.0 else set()
-        tracks = tracker.update(_dets([target, bystander], t, rng, hidden), t, None)
-        states.append(lock.update(tracks, t, None))
-        if k == 30:
-            target_id = lock.target_id
-            bystander_id = next(tr.track_id for tr in tracks if tr.track_id != target_id)
-    assert lock.target_id == target_id != bystander_id
-    assert states[50] is LockState.COASTING and states[-1] is LockState.LOST
-    assert lock.reacquisitions == 0
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("lost_after_s", 0.0),
+        ("identity_watch_radius_m", math.nan),
+        ("still_lost_after_s", math.inf),
+        ("reacquire_speed_mps", -0.1),
+        ("identity_updates", 0),
+        ("identity_check_s", (2.0, 0.5)),
+        ("reacquire_ambiguity_ratio", 0.9),
+    ],
+)
+def test_config_rejects_a_bad_value_naming_the_field(field: str, value: Any) -> None:
+    with pytest.raises(ValueError, match=field):
+        LockConfig(**{field: value})
+
+
+# Rule 1: acquire
 
 
 def test_acquires_the_person_in_front_or_the_requested_id() -> None:
@@ -104,8 +81,139 @@ def test_acquires_the_person_in_front_or_the_requested_id() -> None:
     assert by_id.target_id == tracks[0].track_id
 
 
-def _track(track_id: int, t: float, x: float, y: float, coasting: bool = False) -> Track:
-    return Track(track_id, t, "map", x, y, 0.0, 0.0, 0.0, np.eye(5) * 0.01, 1.0, coasting)
+def test_acquires_no_one_behind_aside_beyond_reach_or_unmeasured() -> None:
+    lock = TargetLock(LockConfig())
+    elsewhere = [
+        _track(1, 0.0, -1.0, 0.0),  # behind
+        _track(2, 0.0, 2.0, 2.0),  # 45 degrees aside
+        _track(3, 0.0, 3.5, 0.0),  # beyond 3 m
+        _track(4, 0.0, 1.5, 0.0, coasting=True),  # in front, not measured
+    ]
+    assert lock.update(elsewhere, 0.0, None) is LockState.NONE
+    assert lock.target_id is None and lock.target() is None
+    in_front = [_track(5, 0.1, 2.5, 0.5), _track(6, 0.1, 1.2, -0.3)]
+    assert lock.update([*elsewhere, *in_front], 0.1, None) is LockState.LOCKED
+    assert lock.target_id == 6  # the nearer of the two in front
+
+
+# Rule 2: keep
+
+
+def test_keeps_the_target_track_while_it_is_measured() -> None:
+    lock = TargetLock(LockConfig())
+    lock.update([_track(1, 0.0, 2.0, 0.0)], 0.0, None)
+    for k in range(1, 20):  # someone nearer steps in front; the target's track is still measured
+        own = _track(1, 0.1 * k, 2.0 + 0.05 * k, 0.0, 0.5)
+        state = lock.update([_track(2, 0.1 * k, 1.0, 0.0), own], 0.1 * k, None)
+        assert state is LockState.LOCKED and lock.target() is own
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
+# Rule 3: re-acquire
+
+
+def _lose_a_walker(lock: TargetLock) -> None:
+    """The target walks at 1 m/s along x to (2, 0), measured until t = 1 s; then its track is gone."""
+    for k in range(11):
+        lock.update([_track(1, 0.1 * k, 1.0 + 0.1 * k, 0.0, 1.0)], 0.1 * k, None)
+    assert lock.target_id == 1 and lock.state is LockState.LOCKED
+
+
+@pytest.mark.parametrize("max_coast_s", [2.5, 1.0])  # the tracker bridges the gap, or the lock re-acquires
+def test_lock_survives_a_two_second_occlusion_by_a_crossing_bystander(max_coast_s: float) -> None:
+    rng = np.random.default_rng(7)
+    target = StraightWalker((2.0, 0.0), (0.6, 0.0))
+    # The bystander walks across the line of sight at the target's range and stays near it.
+    bystander = StraightWalker((2.8, -2.4), (0.6, 1.2))
+    tracker = PeopleTracker(TrackerConfig(max_coast_s=max_coast_s))
+    lock = TargetLock(LockConfig())
+    states = []
+    for k in range(120):
+        t = k * DT
+        hidden = {0} if 1.5 <= t < 3.5 else set()
+        state = lock.update(tracker.update(_dets([target, bystander], t, rng, hidden), t, None), t, None)
+        states.append(state)
+        est = lock.target()
+        if t < 0.3:
+            continue
+        assert est is not None
+        tx, ty = target.position(t)
+        err = math.hypot(est.x_m - tx, est.y_m - ty)
+        if state is LockState.LOCKED:
+            assert err < 0.3, (t, err)  # locked means on the target, never on the bystander
+        else:
+            assert err < 1.5, (t, err)
+    assert LockState.COASTING in states[30:70]
+    assert states[-1] is LockState.LOCKED
+    assert (lock.reacquisitions > 0) == (max_coast_s < 2.0)
+
+
+def test_a_new_track_near_the_prediction_takes_over() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    for k in range(11, 15):
+        assert lock.update([], 0.1 * k, None) is LockState.COASTING
+    x = _predicted_x(2.0, 1.0, 0.5)
+    state = lock.update([_track(5, 1.5, x + 0.05, 0.05, 0.6)], 1.5, None)
+    assert state is LockState.LOCKED and lock.target_id == 5 and lock.reacquisitions == 1
+
+
+def test_a_bystander_known_before_the_loss_does_not_take_over() -> None:
+    rng = np.random.default_rng(8)
+    target = StraightWalker((2.0, 0.0), (0.0, 0.0))
+    bystander = StraightWalker((2.0, 0.8), (0.0, 0.0))
+    tracker = PeopleTracker(TrackerConfig(max_coast_s=1.0))
+    lock = TargetLock(LockConfig(lost_after_s=2.0, still_lost_after_s=2.0))
+    states = []
+    for k in range(140):
+        t = k * DT
+        hidden = {0} if t >= 2.0 else set()
+        tracks = tracker.update(_dets([target, bystander], t, rng, hidden), t, None)
+        states.append(lock.update(tracks, t, None))
+        if k == 30:
+            target_id = lock.target_id
+            bystander_id = next(tr.track_id for tr in tracks if tr.track_id != target_id)
+    assert lock.target_id == target_id != bystander_id
+    assert states[50] is LockState.COASTING and states[-1] is LockState.LOST
+    assert lock.reacquisitions == 0
+    # the same with a walker: known before the loss, it may even step onto the prediction
+    lock = TargetLock(LockConfig())
+    for k in range(11):
+        walker = _track(2, 0.1 * k, 0.1 * k, 1.0, 1.0)
+        lock.update([_track(1, 0.1 * k, 1.0 + 0.1 * k, 0.0, 1.0), walker], 0.1 * k, None)
+    x = _predicted_x(2.0, 1.0, 0.2)
+    assert lock.update([_track(2, 1.2, x, 0.0, 0.8)], 1.2, None) is LockState.COASTING
+    assert lock.update([_track(3, 1.3, _predicted_x(2.0, 1.0, 0.3), 0.0, 0.7)], 1.3, None) is LockState.LOCKED
+    assert lock.target_id == 3
+
+
+def test_a_new_track_must_be_measured_to_take_over() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    x = _predicted_x(2.0, 1.0, 0.2)
+    assert lock.update([_track(5, 1.2, x, 0.0, 0.8, coasting=True)], 1.2, None) is LockState.COASTING
+    assert lock.update([_track(5, 1.3, x + 0.08, 0.0, 0.8)], 1.3, None) is LockState.LOCKED
+    assert lock.target_id == 5
+
+
+def test_the_reacquisition_radius_grows_with_the_time_unseen() -> None:
+    lock = TargetLock(LockConfig())  # radius 0.6 m + 0.8 m/s * t, the new track 1.5 m away
+    for k in range(11):
+        lock.update([_track(1, 0.1 * k, 2.0, 0.0)], 0.1 * k, None)
+    for k in range(11, 22):  # unseen for up to 1.1 s: radius 1.48 m
+        assert lock.update([_track(7, 0.1 * k, 2.0, 1.5)], 0.1 * k, None) is LockState.COASTING
+    assert lock.update([_track(7, 2.2, 2.0, 1.5)], 2.2, None) is LockState.LOCKED  # 1.2 s: 1.56 m
+    assert lock.target_id == 7
+
+
+def test_a_new_track_moving_unlike_the_prediction_does_not_take_over() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    backwards = _track(6, 1.2, _predicted_x(2.0, 1.0, 0.2), 0.0, -1.0)
+    assert lock.update([backwards], 1.2, None) is LockState.COASTING
+    onwards = _track(7, 1.3, _predicted_x(2.0, 1.0, 0.3), 0.1, 0.75)
+    assert lock.update([_track(6, 1.3, 2.1, 0.0, -1.0), onwards], 1.3, None) is LockState.LOCKED
+    assert lock.target_id == 7
 
 
 def test_a_bystander_born_again_where_they_stood_does_not_take_the_lock() -> None:
@@ -123,24 +231,80 @@ def test_a_bystander_born_again_where_they_stood_does_not_take_the_lock() -> Non
     assert lock.target_id == 4 and state is LockState.LOCKED and lock.reacquisitions == 1
 
 
-def _moving(track_id: int, t: float, x: float, y: float, vx: float, vy: float = 0.0) -> Track:
-    return Track(track_id, t, "map", x, y, vx, vy, 0.0, np.eye(5) * 0.01, 1.0, False)
-
-
-def _swap_run(swap: bool, companion: bool = False) -> TargetLock:
-    """The target walks at 1 m/s along x past someone at x = 3 m (standing, or walking beside it)."""
+def test_two_new_tracks_about_as_near_the_prediction_take_nothing() -> None:
     lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    x = _predicted_x(2.0, 1.0, 0.2)
+    pair = [_track(8, 1.2, x, 0.3, 0.8), _track(9, 1.2, x, -0.35, 0.8)]
+    assert lock.update(pair, 1.2, None) is LockState.COASTING
+    x = _predicted_x(2.0, 1.0, 0.3)
+    assert lock.update([_track(8, 1.3, x, 0.3, 0.8)], 1.3, None) is LockState.LOCKED  # one left
+    assert lock.target_id == 8
+
+
+# Rule 4: coast
+
+
+def test_the_lock_coasts_on_the_trackers_prediction_then_on_its_own() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    predicted_by_tracker = _track(1, 1.1, 2.1, 0.0, 0.9, coasting=True)
+    assert lock.update([predicted_by_tracker], 1.1, None) is LockState.COASTING
+    assert lock.target() is predicted_by_tracker
+    assert lock.update([], 1.5, None) is LockState.COASTING  # the track deleted
+    own = lock.target()
+    assert own is not None and own.track_id == 1 and own.coasting and own.stamp_s == 1.5
+    assert (own.x_m, own.y_m) == pytest.approx((_predicted_x(2.0, 1.0, 0.5), 0.0))
+    assert (own.vx_mps, own.vy_mps) == pytest.approx((math.exp(-0.5), 0.0))  # the velocity decays
+
+
+# Rule 5: lost
+
+
+def test_a_target_last_seen_still_stays_coasting_longer_than_a_walker() -> None:
+    for speed, expected in ((0.0, LockState.COASTING), (1.0, LockState.LOST)):
+        lock = TargetLock(LockConfig(lost_after_s=2.5, still_lost_after_s=20.0))
+        lock.update([_track(1, 0.0, 2.0, 0.0, speed)], 0.0, None)
+        for k in range(1, 81):  # unseen for 8 s
+            state = lock.update([], 0.1 * k, None)
+        assert state is expected
+        assert lock.target_id == 1
+
+
+def test_a_lost_target_is_locked_again_when_its_track_is_measured() -> None:
+    lock = TargetLock(LockConfig(lost_after_s=1.0))
+    _lose_a_walker(lock)
+    for k in range(11, 26):
+        state = lock.update([], 0.1 * k, None)
+    assert state is LockState.LOST
+    assert lock.update([_track(1, 2.6, 5.0, 1.0)], 2.6, None) is LockState.LOCKED
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
+def test_a_requested_track_never_measured_is_lost_when_it_coasts_on() -> None:
+    lock = TargetLock(LockConfig(), target_id=4)
+    assert lock.update([_track(4, 0.0, 2.0, 0.0, coasting=True)], 0.0, None) is LockState.COASTING
+    assert lock.update([_track(4, 0.1, 2.0, 0.0, coasting=True)], 0.1, None) is LockState.LOST
+    assert lock.update([_track(4, 0.2, 2.0, 0.0)], 0.2, None) is LockState.LOCKED
+
+
+# Rules 6 and 7: watch, swap by motion
+
+
+def _swap_run(swap: bool, companion: bool = False, config: LockConfig | None = None) -> TargetLock:
+    """The target walks at 1 m/s along x past someone at x = 3 m (standing, or walking beside it)."""
+    lock = TargetLock(config if config is not None else LockConfig())
     for k in range(60):
         t = 0.1 * k
         tx = 1.0 + 1.0 * min(t, 2.0)  # the target walks to x = 3 m by t = 2 s ...
         ox, ovx = (tx, 1.0) if companion else (3.0, 0.0)
         if t >= 2.0 and (swap or companion):
             # ... and its track stops there, while the other track walks on as the target did
-            target, other = _moving(1, t, 3.0 if swap else tx, 0.0, 0.0), _moving(2, t, 1.0 + t, 0.3, 1.0)
+            target, other = _track(1, t, 3.0 if swap else tx, 0.0, 0.0), _track(2, t, 1.0 + t, 0.3, 1.0)
         elif t >= 2.0:
-            target, other = _moving(1, t, 1.0 + t, 0.0, 1.0), _moving(2, t, 3.0, 0.3, 0.0)  # it walks on
+            target, other = _track(1, t, 1.0 + t, 0.0, 1.0), _track(2, t, 3.0, 0.3, 0.0)  # it walks on
         else:
-            target, other = _moving(1, t, tx, 0.0, 1.0), _moving(2, t, ox, 0.3, ovx)
+            target, other = _track(1, t, tx, 0.0, 1.0), _track(2, t, ox, 0.3, ovx)
         lock.update([target, other], t, None)
     return lock
 
@@ -148,11 +312,50 @@ def _swap_run(swap: bool, companion: bool = False) -> TargetLock:
 def test_identity_swap_at_a_standing_bystander_is_undone() -> None:
     swapped = _swap_run(swap=True)
     assert swapped.target_id == 2 and swapped.reacquisitions == 1  # the lock followed the walker on
-    passed = _swap_run(swap=False)
-    assert passed.target_id == 1 and passed.reacquisitions == 0  # no swap: nothing changes
-    # a companion walking beside the target walks on when the target stops: the lock stays
-    stopped = _swap_run(swap=False, companion=True)
-    assert stopped.target_id == 1 and stopped.reacquisitions == 0
+
+
+def test_no_one_is_watched_while_the_target_walked_slower_than_identity_min_speed() -> None:
+    swapped = _swap_run(swap=True, config=LockConfig(identity_min_speed_mps=1.5))
+    assert swapped.target_id == 1 and swapped.reacquisitions == 0
+
+
+def _newborn_run(last_step: int, other_at: dict[int, str] | None = None) -> list[int | None]:
+    """The target walks at 1 m/s along x to x = 3 m by t = 2 s, where its track stops.
+
+    From t = 2 s a newborn track walks on as the target did, except at the steps in
+    ``other_at``: ``"still"`` (it does not move) or ``"coasting"`` (it is not measured).
+    Returns the lock's target id after each step.
+    """
+    lock = TargetLock(LockConfig())
+    ids = []
+    for k in range(last_step + 1):
+        t = 0.1 * k
+        if t < 2.0:
+            tracks = [_track(1, t, 1.0 + t, 0.0, 1.0)]
+        else:
+            how = (other_at or {}).get(k, "walking")
+            other = _track(2, t, 1.0 + t, 0.2, 0.0 if how == "still" else 1.0, coasting=how == "coasting")
+            tracks = [_track(1, t, 3.0, 0.0), other]
+        lock.update(tracks, t, None)
+        ids.append(lock.target_id)
+    return ids
+
+
+def test_identity_swap_to_a_newborn_is_undone() -> None:
+    ids = _newborn_run(40)
+    assert ids[26] == 1 and ids[27] == 2 and ids[-1] == 2  # tested from 0.5 s on, 3 updates in a row
+
+
+@pytest.mark.parametrize(
+    ("other_at", "handover_step"),
+    [({26: "still"}, 29), ({26: "coasting"}, 28)],  # a miss restarts the count; an unmeasured update is skipped
+)
+def test_a_swap_needs_identity_updates_updates_in_a_row(other_at: dict[int, str], handover_step: int) -> None:
+    ids = _newborn_run(40, other_at)
+    assert ids[handover_step - 1] == 1 and ids[handover_step] == 2
+
+
+# Rule 8: swap onto a hidden bystander
 
 
 def _hidden_bystander_run(new_track: bool) -> TargetLock:
@@ -166,7 +369,7 @@ def _hidden_bystander_run(new_track: bool) -> TargetLock:
         t = 0.1 * k
         bystander = _track(2, t, 2.6, 0.6, coasting=t >= 2.0)
         if t < 2.0:
-            tracks = [_moving(1, t, 1.0 + t, 0.0, 1.0), bystander]
+            tracks = [_track(1, t, 1.0 + t, 0.0, 1.0), bystander]
         else:
             tracks = [_track(1, t, 2.62, 0.58), bystander]
             if new_track:
@@ -178,9 +381,34 @@ def _hidden_bystander_run(new_track: bool) -> TargetLock:
 def test_a_swap_onto_a_hidden_bystander_is_undone_though_the_target_stopped() -> None:
     swapped = _hidden_bystander_run(new_track=True)
     assert swapped.target_id == 3 and swapped.reacquisitions == 1
-    # without a new track where the target went, the lock stays (no one to hand over to)
-    alone = _hidden_bystander_run(new_track=False)
+
+
+def test_after_a_swap_onto_a_hidden_bystander_without_a_new_track_the_lock_stays() -> None:
+    alone = _hidden_bystander_run(new_track=False)  # no one to hand over to
     assert alone.target_id == 1 and alone.reacquisitions == 0
+
+
+# Rule 9: no swap
+
+
+def test_a_target_who_walks_past_a_standing_bystander_keeps_the_lock() -> None:
+    passed = _swap_run(swap=False)
+    assert passed.target_id == 1 and passed.reacquisitions == 0
+
+
+def test_a_companion_who_walks_on_when_the_target_stops_does_not_take_the_lock() -> None:
+    stopped = _swap_run(swap=False, companion=True)
+    assert stopped.target_id == 1 and stopped.reacquisitions == 0
+
+
+def test_a_target_who_stops_beside_a_newborn_keeps_the_lock() -> None:
+    lock = TargetLock(LockConfig())
+    for k in range(50):
+        t = 0.1 * k
+        walking = [_track(1, t, 1.0 + t, 0.0, 1.0)]
+        stopped = [_track(1, t, 3.0, 0.0), _track(2, t, 3.3, 0.2)]  # clutter beside it is tracked, standing
+        lock.update(walking if t < 2.0 else stopped, t, None)
+    assert lock.target_id == 1 and lock.reacquisitions == 0
 
 
 def test_a_target_who_walks_up_to_a_bystander_keeps_the_lock() -> None:
@@ -190,18 +418,8 @@ def test_a_target_who_walks_up_to_a_bystander_keeps_the_lock() -> None:
     for k in range(50):
         t = 0.1 * k
         tx = 1.0 + min(t, 1.3)
-        tracks = [_moving(1, t, tx, 0.5, 1.0 if t < 1.3 else 0.0), _track(2, t, 2.6, 0.6, coasting=t >= 1.3)]
+        tracks = [_track(1, t, tx, 0.5, 1.0 if t < 1.3 else 0.0), _track(2, t, 2.6, 0.6, coasting=t >= 1.3)]
         if t >= 1.3:
             tracks.append(_track(3, t, 3.4, 1.8))
         lock.update(tracks, t, None)
     assert lock.target_id == 1 and lock.reacquisitions == 0
-
-
-def test_a_target_last_seen_still_stays_coasting_longer_than_a_walker() -> None:
-    for speed, expected in ((0.0, LockState.COASTING), (1.0, LockState.LOST)):
-        lock = TargetLock(LockConfig(lost_after_s=2.5, still_lost_after_s=20.0))
-        lock.update([_moving(1, 0.0, 2.0, 0.0, speed)], 0.0, None)
-        for k in range(1, 81):  # unseen for 8 s
-            state = lock.update([], 0.1 * k, None)
-        assert state is expected
-        assert lock.target_id == 1

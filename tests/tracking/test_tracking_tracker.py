@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
+from attendant.evaluation.tracking.bench import StraightWalker, leg_detections, person_detections
 from attendant.tracking.association import assign, gated_costs
-from attendant.tracking.bench import StraightWalker, leg_detections, person_detections
 from attendant.tracking.measurements import pair_legs
 from attendant.tracking.static_map import MapBirthFilter
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
@@ -17,7 +18,11 @@ from attendant.world.grid import OccupancyGrid
 
 
 def _ids_per_person(
-    people: list[StraightWalker], tracker: PeopleTracker, dets_fn, steps: int, dt: float
+    people: list[StraightWalker],
+    tracker: PeopleTracker,
+    dets_fn: Callable[[float], list[Detection]],
+    steps: int,
+    dt: float,
 ) -> list[set[int]]:
     seen: list[set[int]] = [set() for _ in people]
     for k in range(steps):

@@ -10,14 +10,17 @@ import pytest
 from attendant.tracking import ukf
 from attendant.tracking.measurements import resolve_half_turn
 from attendant.tracking.motion import STATE_ANGLES, MotionConfig, process_noise, propagate
-from attendant.types import wrap_angle
+from attendant.types import FloatArray, wrap_angle
 
 LINEAR = MotionConfig(yaw_follow_time_s=math.inf, coast_velocity_time_s=math.inf)
 NO_ANGLES = np.zeros(2, dtype=bool)
 YAW_MEASURED = np.array([False, False, True])
 
 
-def _kf_step(x, p, dt, q, z, r, h):
+def _kf_step(
+    x: FloatArray, p: FloatArray, dt: float, q: FloatArray, z: FloatArray, r: FloatArray, h: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """One Kalman filter step of the constant-velocity model: predict ``dt`` (s), update with ``z``."""
     f = np.eye(5)
     f[0, 2] = f[1, 3] = dt
     x = f @ x
@@ -45,10 +48,10 @@ def test_ukf_equals_kalman_filter_on_a_linear_problem(with_yaw: bool, sigma: ukf
         q = process_noise(dt, LINEAR)
         z = h @ x_kf + rng.normal(scale=0.1, size=len(rows))
 
-        def fx(pts, step, vt=velocity_time):
+        def fx(pts: FloatArray, step: float, vt: FloatArray = velocity_time) -> FloatArray:
             return propagate(pts, step, vt, LINEAR)
 
-        def hx(pts, idx=rows):
+        def hx(pts: FloatArray, idx: list[int] = rows) -> FloatArray:
             return pts[:, :, idx]
 
         x_kf, p_kf = _kf_step(x_kf, p_kf, dt, q, z, r, h)
@@ -68,15 +71,11 @@ def test_batch_of_filters_equals_filters_run_one_by_one() -> None:
     q = process_noise(0.1, cfg)
     xb, pb = ukf.predict(x, p, 0.1, lambda pts, dt: propagate(pts, dt, vt, cfg), q, sigma, STATE_ANGLES)
     for i in range(3):
-        xi, pi_ = ukf.predict(
-            x[i : i + 1],
-            p[i : i + 1],
-            0.1,
-            lambda pts, dt, i=i: propagate(pts, dt, vt[i : i + 1], cfg),
-            q,
-            sigma,
-            STATE_ANGLES,
-        )
+
+        def one(pts: FloatArray, dt: float, i: int = i) -> FloatArray:
+            return propagate(pts, dt, vt[i : i + 1], cfg)
+
+        xi, pi_ = ukf.predict(x[i : i + 1], p[i : i + 1], 0.1, one, q, sigma, STATE_ANGLES)
         np.testing.assert_allclose(xb[i], xi[0], atol=1e-12)
         np.testing.assert_allclose(pb[i], pi_[0], atol=1e-12)
 

@@ -9,12 +9,20 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.cli import Command, positive_int, seed
+from attendant.commands.common import Command, positive_int, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
-    from attendant.experiments.attending import ExperimentConfig
+    from attendant.experiments.attending import ExperimentConfig, Recordings
     from attendant.experiments.trial import TrialResult
+
+
+def _recordings(out: Path) -> Recordings:
+    """Each trial recorded as a rosbag2 (MCAP) folder in ``out/recordings``."""
+    from attendant.experiments.attending import Recordings
+    from attendant.io.trial_recording import open_trial_recording
+
+    return Recordings(out / "recordings", open_trial_recording)
 
 
 def _progress(done: int, total: int, result: TrialResult) -> None:
@@ -44,7 +52,7 @@ def _scenarios(names: list[str] | None) -> list[Path]:
 def _write(
     folder: Path, paths: list[Path], title: str, intro: str, summary: dict[str, Any], results: list[TrialResult]
 ) -> Path:
-    from attendant.experiments.report import write_report
+    from attendant.viz.report import write_report
     from attendant.world.scenario import load_scenario
 
     scenarios = {sc.name: sc for sc in (load_scenario(p) for p in paths)}
@@ -79,33 +87,6 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _family_groups(spec: str, count: int, out: Path) -> dict[Path, str]:
-    """Generate ``count`` scenarios of ``NAME[:SPLIT]`` into ``out/scenarios``; file -> ``name:split``."""
-    from attendant.scenarios.families import family, seeds
-    from attendant.scenarios.generate import generate, write_scenario
-
-    name, _, split = spec.partition(":")
-    split = split or "test"
-    family(name)
-    folder = out / "scenarios"
-    return {write_scenario(generate(name, split, s), folder): f"{name}:{split}" for s in seeds(split, None, count)}
-
-
-def _dir_groups(folder: Path) -> dict[Path, str]:
-    """Every scenario file of ``folder`` -> its ``family:split`` (recorded when generated) or the folder's name."""
-    from attendant.scenarios.generate import provenance, scenario_files
-    from attendant.world.scenario import load_scenario
-
-    files = scenario_files(folder) if folder.is_dir() else []
-    if not files:
-        raise AttendantError(f"{folder}: no scenario files (*.yaml) in this folder")
-    groups: dict[Path, str] = {}
-    for path in files:
-        tag = provenance(load_scenario(path).description)
-        groups[path] = f"{tag[0]}:{tag[1]}" if tag else folder.name
-    return groups
-
-
 def _run_experiment(args: argparse.Namespace) -> int:
     from attendant.experiments.attending import ExperimentConfig, run_attending_experiment
 
@@ -117,7 +98,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
     if args.family is not None or args.scenario_dir is not None:
         return _run_groups(args, cfg)
     paths = _scenarios(args.scenario)
-    record_dir = args.out / "recordings" if args.record else None
+    record_dir = _recordings(args.out) if args.record else None
     summary, results = run_attending_experiment(cfg, args.jobs, paths, _progress, record_dir)
     intro = (
         f"The paper's Sec. IV-C design over simulated subjects: {args.subjects} subjects x "
@@ -137,9 +118,10 @@ def _run_experiment(args: argparse.Namespace) -> int:
 def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
     """The experiment over generated scenarios (``--family``) or a folder of them (``--scenario-dir``)."""
     from attendant.experiments.attending import run_attending_experiment
+    from attendant.experiments.groups import family_groups, folder_groups
 
-    groups = _family_groups(args.family, args.subjects, args.out) if args.family else _dir_groups(args.scenario_dir)
-    record_dir = args.out / "recordings" if args.record else None
+    groups = family_groups(args.family, args.subjects, args.out) if args.family else folder_groups(args.scenario_dir)
+    record_dir = _recordings(args.out) if args.record else None
     summary, results = run_attending_experiment(cfg, args.jobs, [], _progress, record_dir, groups)
     from attendant.scenarios.generate import provenance
     from attendant.world.scenario import load_scenario
@@ -187,7 +169,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     cfg = ExperimentConfig(subjects=1, seed=args.seed)
     paths = _scenarios(None)
-    record_dir = args.out / "recordings" if args.record else None
+    record_dir = _recordings(args.out) if args.record else None
     results = run_trials(paths, cfg, args.jobs, _progress, record_dir)
     summary = summarise(results, time.perf_counter() - start, args.jobs)
     summary.pop("scenarios")
@@ -210,9 +192,9 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
 def _run_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from attendant.experiments.profile import profile_episode
     from attendant.experiments.trial import run_trial
     from attendant.recognition import load_default_model
-    from attendant.system.profile import profile_episode
     from attendant.world.scenario import load_scenario
 
     scenario = load_scenario(_scenarios([args.scenario])[0])

@@ -11,13 +11,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.cli import Command, seed
+from attendant.commands.common import Command, seed
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
-    from attendant.perception.training import ClassifierChoice, SimDataConfig
+    from attendant.evaluation.perception.sim_data import SimDataConfig
+    from attendant.evaluation.perception.training import BagPart, ClassifierChoice
+    from attendant.perception.detector import LegDetector
 
-_LEG_TRACKER = "leg_tracker"
 DEFAULT_SIM_SCANS = 1500
 """Simulated shin scans added to the real recordings by ``train detector`` and ``eval detection-lobo``
 (chosen by leave-one-bag-out and the simulated tracking: see ``docs/perception.md``)."""
@@ -26,19 +27,16 @@ DEFAULT_TREE_DEPTH: int | None = 5
 DEFAULT_TREE_LEAVES: int | None = None
 """These three: the boosted trees' size for ``train detector`` and ``eval detection-lobo`` (number,
 maximum depth, maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3;
-``perception.training.TreeShape``'s defaults, kept here so that building the parser imports no
+``evaluation.perception.training.TreeShape``'s defaults, kept here so that building the parser imports no
 training code (a test keeps them equal)."""
 
 
-def _detector(model: Path | None, threshold: float | None) -> Any:
-    from attendant.perception import LegDetectorConfig, load_default_detector, load_detector
+def _detector(model: Path | None, threshold: float | None) -> LegDetector:
+    from attendant.evaluation.perception.detectors import leg_detector
 
-    det = load_default_detector() if model is None else load_detector(model)
-    if threshold is not None:
-        if not 0.0 <= threshold <= 1.0:
-            raise AttendantError(f"--threshold must be in [0, 1], got {threshold}")
-        det = type(det)(det.classifier, LegDetectorConfig(threshold=threshold))
-    return det
+    if threshold is not None and not 0.0 <= threshold <= 1.0:
+        raise AttendantError(f"--threshold must be in [0, 1], got {threshold}")
+    return leg_detector(model, threshold)
 
 
 def _add_detect(parser: argparse.ArgumentParser) -> None:
@@ -51,23 +49,23 @@ def _add_detect(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_detect(args: argparse.Namespace) -> int:
+    from attendant.evaluation.perception.detectors import scan_detector
     from attendant.io.bags import read_scan_stamps_ns
-    from attendant.perception import PeopleDetector, PeopleDetectorConfig
+    from attendant.io.detections_csv import CSV_HEADER, detection_row
 
-    det = _detector(args.model, args.threshold)
-    people = PeopleDetector(det, PeopleDetectorConfig(legs=det.config))
+    detect = scan_detector(_detector(args.model, args.threshold), args.level)
     stream = read_scan_stamps_ns(args.bag, args.scan_topic)
     first = next(stream, None)  # a missing topic or a bad file fails here, before any output
     out = open(args.out, "w", encoding="utf-8") if args.out else sys.stdout  # noqa: SIM115
     rows = 0
     scans = 0
     try:
-        out.write("stamp_ns,x_m,y_m,score\n")
+        out.write(CSV_HEADER + "\n")
         if first is not None:
             for stamp_ns, scan in itertools.chain([first], stream):
-                found = det.detect(scan) if args.level == "legs" else people.detect([scan])
+                found = detect(scan)
                 for d in found:
-                    out.write(f"{stamp_ns},{d.x_m:.4f},{d.y_m:.4f},{d.score:.4f}\n")
+                    out.write(detection_row(stamp_ns, d))
                 rows += len(found)
                 scans += 1
         out.flush()
@@ -100,8 +98,8 @@ def _add_eval(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _parts(texts: list[str]) -> list[Any]:
-    from attendant.perception.training import parse_bag_part
+def _parts(texts: list[str]) -> list[BagPart]:
+    from attendant.evaluation.perception.training import parse_bag_part
 
     try:
         return [parse_bag_part(t) for t in texts]
@@ -110,20 +108,14 @@ def _parts(texts: list[str]) -> list[Any]:
 
 
 def _run_eval(args: argparse.Namespace) -> int:
-    from attendant.perception.dataset import ClusterSet
-    from attendant.perception.evaluation import evaluate_clusters
-    from attendant.perception.training import LabellingConfig, negative_bag_clusters, positive_bag_clusters
+    from attendant.evaluation.perception.labelled_scores import score_labelled_bags
+    from attendant.io.leg_bags import LEG_BAGS
 
     if not args.positive and not args.negative:
         raise AttendantError("give --positive and/or --negative bags")
     det = _detector(args.model, args.threshold)
-    labelling = LabellingConfig(det.config.segmentation, det.config.candidates)
-    sets = [positive_bag_clusters(p, labelling) for p in _parts(args.positive)]
-    sets += [negative_bag_clusters(p, labelling) for p in _parts(args.negative)]
-    data = ClusterSet.concatenate(sets)
-    scores = evaluate_clusters(det.classifier, data, det.config.threshold, args.unlabelled_as_negative)
-    result = {**scores.as_dict(), "threshold": det.config.threshold, "missed_labels": data.missed_labels}
-    _emit(result, args.json)
+    positive, negative = _parts(args.positive), _parts(args.negative)
+    _emit(score_labelled_bags(det, positive, negative, args.unlabelled_as_negative, LEG_BAGS), args.json)
     return 0
 
 
@@ -146,69 +138,24 @@ def _add_eval_csv(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-CSV_HEADER = "stamp_ns,x_m,y_m,score"
-
-
-def read_detections_csv(path: Path) -> dict[int, list[tuple[float, float]]]:
-    """The detections of a ``detect`` CSV by scan stamp (ns); a malformed file names the line and field."""
-    from attendant.errors import InputFileError
-
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(path, f"cannot read: {exc}") from None
-    if not lines or lines[0].strip() != CSV_HEADER:
-        raise InputFileError(path, f"the first line must be the header {CSV_HEADER!r}")
-    out: dict[int, list[tuple[float, float]]] = {}
-    names = CSV_HEADER.split(",")
-    for number, line in enumerate(lines[1:], start=2):
-        if not line.strip():
-            continue
-        cells = line.split(",")
-        if len(cells) != len(names):
-            raise InputFileError(path, f"line {number}: {len(cells)} fields, expected {len(names)}")
-        try:
-            stamp = int(cells[0])
-        except ValueError:
-            raise InputFileError(path, f"line {number}: not an integer: {cells[0]!r}", "stamp_ns") from None
-        values = []
-        for name, cell in zip(names[1:], cells[1:], strict=True):
-            try:
-                value = float(cell)
-            except ValueError:
-                raise InputFileError(path, f"line {number}: not a number: {cell!r}", name) from None
-            if not math.isfinite(value):
-                raise InputFileError(path, f"line {number}: not finite: {cell!r}", name)
-            values.append(value)
-        if not 0.0 <= values[2] <= 1.0:
-            raise InputFileError(path, f"line {number}: not in [0, 1]: {cells[3]!r}", "score")
-        out.setdefault(stamp, []).append((values[0], values[1]))
-    return out
-
-
 def _run_eval_csv(args: argparse.Namespace) -> int:
+    from attendant.evaluation.perception.labelled_scores import score_detections_at_labels
     from attendant.io.bags import read_labelled_scans
-    from attendant.perception.evaluation import score_points
+    from attendant.io.detections_csv import read_detections_csv
 
     if not (math.isfinite(args.radius) and args.radius > 0):
         raise AttendantError(f"--radius must be a positive number of metres, got {args.radius}")
     detections = read_detections_csv(args.csv)
-    frames = []
-    labelled_stamps: set[int] = set()
-    for labelled in read_labelled_scans(args.bag, args.scan_topic, args.label_topic):
-        if not labelled.labelled:
-            continue  # only labelled scans are scored (a label listing no legs counts)
-        frames.append((detections.get(labelled.stamp_ns, []), labelled.labels_xy_m))
-        labelled_stamps.add(labelled.stamp_ns)
-    if not frames:
+    scans = read_labelled_scans(args.bag, args.scan_topic, args.label_topic)
+    match = score_detections_at_labels(detections, scans, args.radius)
+    if not match.labelled_scans:
         raise AttendantError(f"{args.bag}: no scan on {args.scan_topic} has labels on {args.label_topic}")
-    if detections and not labelled_stamps & detections.keys():
+    if detections and not match.matched_stamps:
         raise AttendantError(
             f"{args.csv}: no stamp_ns matches a labelled scan of {args.bag} on {args.scan_topic} "
             "(is it the CSV of this bag and topic?)"
         )
-    result: dict[str, Any] = {**score_points(frames, args.radius).as_dict(), "labelled_scans": len(frames)}
-    _emit(result, args.json)
+    _emit(match.as_dict(), args.json)
     return 0
 
 
@@ -279,7 +226,8 @@ def _or_none(value: int | None) -> str:
 
 def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataConfig]:
     """The classifier choice and the simulated data of the model options (see :func:`_add_model_options`)."""
-    from attendant.perception.training import DEFAULT_FEATURES, ClassifierChoice, SimDataConfig, TreeShape
+    from attendant.evaluation.perception.sim_data import SimDataConfig
+    from attendant.evaluation.perception.training import DEFAULT_FEATURES, ClassifierChoice, TreeShape
 
     if args.sim_scans < 0:
         raise AttendantError(f"--sim-scans must be >= 0, got {args.sim_scans}")
@@ -292,21 +240,14 @@ def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataCo
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from attendant.perception.classifier import classifier_kind, save_classifier
+    from attendant.evaluation.perception.training import TrainingConfig, train_leg_classifier
+    from attendant.evaluation.perception.training_runs import model_metadata, training_bags, training_summary
+    from attendant.io.leg_bags import LEG_BAGS
+    from attendant.perception.classifier import save_classifier
     from attendant.perception.detector import default_model_path
     from attendant.perception.features import FEATURE_NAMES
-    from attendant.perception.training import TrainingConfig, data_root, train_leg_classifier
 
-    root = Path(data_root()) / _LEG_TRACKER
-    positive = args.positive
-    negative = args.negative
-    if args.real == "yes":
-        if positive is None:
-            positive = [str(root / f"positive_{i}_extracted.bag") for i in (1, 2, 3)]
-        if negative is None:
-            negative = [f"{root / 'negative_2.bag'}@0:0.7"]
-    else:
-        positive, negative = [], []
+    positive, negative = training_bags(args.real == "yes", args.positive, args.negative)
     try:
         choice, sim = _model_choice(args)
         config = TrainingConfig(
@@ -319,32 +260,15 @@ def _run_train(args: argparse.Namespace) -> int:
             seed=args.seed,
         )
         print("gathering data and training ...", file=sys.stderr)
-        result = train_leg_classifier(config)
+        result = train_leg_classifier(config, LEG_BAGS)
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
     out = args.out or default_model_path()
-    metadata: dict[str, object] = {
-        "threshold": result.threshold,
-        "counts": result.counts,
-        "positive": [Path(p).name for p in positive],
-        "negative": [Path(p).name for p in negative],
-        "sim_scans": args.sim_scans,
-        "trees": {"trees": args.trees, "depth": args.tree_depth, "leaves": args.tree_leaves},
-        "unlabelled_as_negative": not args.ignore_unlabelled,
-        "seed": args.seed,
-    }
     try:
-        save_classifier(out, result.classifier, FEATURE_NAMES, metadata)
+        save_classifier(out, result.classifier, FEATURE_NAMES, model_metadata(config, result, positive, negative))
     except OSError as exc:
         raise AttendantError(f"{out}: cannot write the model: {exc}") from None
-    summary = {
-        "out": str(out),
-        "kind": classifier_kind(result.classifier),
-        "features": list(result.classifier.feature_names_),
-        "threshold": result.threshold,
-        **result.counts,
-    }
-    _emit(summary, args.json)
+    _emit(training_summary(out, result), args.json)
     return 0
 
 
@@ -360,12 +284,11 @@ def _add_lobo(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_lobo(args: argparse.Namespace) -> int:
-    from attendant.perception.evaluation import scores_from_counts
-    from attendant.perception.training import TrainingConfig, data_root, leave_one_bag_out
+    from attendant.evaluation.perception.training import TrainingConfig, leave_one_bag_out
+    from attendant.evaluation.perception.training_runs import lobo_bags, lobo_figures
+    from attendant.io.leg_bags import LEG_BAGS
 
-    root = Path(data_root()) / _LEG_TRACKER
-    positive = args.positive or [str(root / f"positive_{i}_extracted.bag") for i in (1, 2, 3, 4)]
-    negative = args.negative or str(root / "negative_2.bag")
+    positive, negative = lobo_bags(args.positive, args.negative)
     try:
         choice, sim = _model_choice(args)
         config = TrainingConfig(
@@ -375,18 +298,10 @@ def _run_lobo(args: argparse.Namespace) -> int:
             seed=args.seed,
         )
         print(f"leave-one-bag-out over {len(positive)} bags ...", file=sys.stderr)
-        folds = leave_one_bag_out(_parts(positive), _parts([negative])[0], args.train_fraction, config)
+        folds = leave_one_bag_out(_parts(positive), _parts([negative])[0], args.train_fraction, config, LEG_BAGS)
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
-    result: dict[str, Any] = {
-        "folds": [
-            {"held_out": f.held_out, "threshold": f.threshold, **f.scores.as_dict(), "f1_all_clusters": f.scores_all.f1}
-            for f in folds
-        ],
-        "f1_mean": sum(f.scores.f1 for f in folds) / len(folds),
-        "f1_pooled": scores_from_counts([f.scores for f in folds]).f1,
-        "f1_all_clusters_mean": sum(f.scores_all.f1 for f in folds) / len(folds),
-    }
+    result = lobo_figures(folds)
     if args.json:
         print(json.dumps(result))
     else:
@@ -402,23 +317,12 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _bench_scan() -> Any:
-    """A simulated UTM-30LX shin scan (1081 beams, 270 deg) of scenario 2: the target and a bystander in view."""
-    from attendant.perception.training import SimDataConfig, simulated_frames
-
-    frames = list(simulated_frames(SimDataConfig(seed=0, follow_distance_range_m=(1.5, 1.5)), 12))
-    return frames[-1].scans[0]
-
-
 def _run_bench(args: argparse.Namespace) -> int:
-    from attendant.perception.benchmark import time_perception
+    from attendant.evaluation.perception.simulated import perception_bench
 
     if args.repeats < 1:
         raise AttendantError(f"--repeats must be >= 1, got {args.repeats}")
-    det = _detector(args.model, None)
-    scan = _bench_scan()
-    timing = time_perception(det, scan, args.repeats)
-    _emit({**timing.as_dict(), "scan": f"simulated {scan.frame_id}, {scan.num_beams} beams"}, args.json)
+    _emit(perception_bench(_detector(args.model, None), args.repeats), args.json)
     return 0
 
 
@@ -430,16 +334,11 @@ def _add_orientation(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_orientation(args: argparse.Namespace) -> int:
-    from attendant.perception import PeopleDetector, PeopleDetectorConfig
-    from attendant.perception.evaluation import evaluate_orientation
-    from attendant.perception.training import SimDataConfig, simulated_frames
+    from attendant.evaluation.perception.simulated import orientation_scores
 
     if args.frames < 1:
         raise AttendantError(f"--frames must be >= 1, got {args.frames}")
-    det = _detector(args.model, None)
-    people = PeopleDetector(det, PeopleDetectorConfig(legs=det.config))
-    scores = evaluate_orientation(people, simulated_frames(SimDataConfig(seed=args.seed), args.frames))
-    _emit(scores.as_dict(), args.json)
+    _emit(orientation_scores(_detector(args.model, None), args.frames, args.seed).as_dict(), args.json)
     return 0
 
 

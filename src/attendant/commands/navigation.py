@@ -8,7 +8,7 @@ import math
 import sys
 from typing import Any
 
-from attendant.cli import Command, seed
+from attendant.commands.common import Command, seed
 from attendant.errors import AttendantError
 
 
@@ -47,7 +47,7 @@ def _add_eval_localization(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_eval_localization(args: argparse.Namespace) -> int:
-    from attendant.navigation.evaluation import evaluate_localization
+    from attendant.evaluation.navigation.runs import evaluate_localization
     from attendant.navigation.localization import MclConfig
     from attendant.world.scenario import load_scenario, resolve_scenario
 
@@ -75,7 +75,7 @@ def _add_bench_planning(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_bench_planning(args: argparse.Namespace) -> int:
-    from attendant.navigation.benchmark import run_planning_benchmark
+    from attendant.evaluation.navigation.benchmark import run_planning_benchmark
 
     if args.problems_per_map < 1 or args.replans < 0 or not args.budget_ms > 0:
         raise AttendantError("--problems-per-map must be >= 1, --replans >= 0, --budget-ms > 0")

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command, positive_int, seed
+from attendant.commands.common import Command, positive_int, seed
 from attendant.errors import AttendantError
 
 
@@ -38,8 +38,10 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from attendant.experiments.recognition import RecognitionExperimentConfig, markdown, run_recognition_experiment
-    from attendant.recognition.dataset import FeatureSource
+    from attendant.evaluation.recognition.records import FeatureSource
+    from attendant.experiments.recognition import run_recognition_experiment
+    from attendant.experiments.recognition_config import RecognitionExperimentConfig
+    from attendant.experiments.recognition_report import markdown
     from attendant.recognition.features import FeatureConfig, OrientationKind
     from attendant.recognition.online import RecognizerConfig, WindowConfig
     from attendant.recognition.state_machine import StateMachineConfig

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command, positive_int, seed
+from attendant.commands.common import Command, positive_int, seed
 
 SPLIT_NAMES = ("train", "validation", "test")
 """The splits ``--split`` takes (``attendant.scenarios.families.SPLITS``)."""
@@ -69,7 +69,7 @@ def _add_show(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_show(args: argparse.Namespace) -> int:
-    from attendant.scenarios.draw import plot_scenario
+    from attendant.viz.scenario_sheet import plot_scenario
     from attendant.world.scenario import load_scenario, resolve_scenario
 
     scenario = load_scenario(resolve_scenario(args.scenario))

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.cli import Command, seed
+from attendant.commands.common import Command, seed
 from attendant.errors import AttendantError
 
 GIF_FPS = 5.0
@@ -88,7 +88,7 @@ def _add_bench_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_bench(args: argparse.Namespace) -> int:
-    from attendant.sim.bench import run_benchmark
+    from attendant.evaluation.sim.bench import run_benchmark
 
     if min(args.steps, args.irsim_steps, args.repeats, args.other_steps) < 1:
         raise AttendantError("--steps, --irsim-steps, --repeats and --other-steps must be >= 1")

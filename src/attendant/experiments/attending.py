@@ -24,7 +24,7 @@ import numpy as np
 from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES
 from attendant.experiments.paired_stats import paired_table_row
 from attendant.experiments.subjects import SubjectConfig, make_subjects
-from attendant.experiments.trial import TrialConfig, TrialResult, run_trial
+from attendant.experiments.trial import TrialConfig, TrialRecording, TrialResult, run_trial
 from attendant.recognition import load_default_model
 from attendant.recognition.hcrf import HCRF
 from attendant.world.scenario import Scenario, load_scenario, shipped_scenarios
@@ -45,6 +45,18 @@ class ExperimentConfig:
 
 
 @dataclass(frozen=True)
+class Recordings:
+    """Record every trial into ``folder`` (one recording per trial, named by scenario, subject and condition).
+
+    ``open``: what writes one (``attendant.io.trial_recording.open_trial_recording`` for rosbag2 / MCAP);
+    a module-level function, so that it reaches worker processes.
+    """
+
+    folder: Path
+    open: TrialRecording
+
+
+@dataclass(frozen=True)
 class _Job:
     scenario_path: str
     subject: int
@@ -52,6 +64,7 @@ class _Job:
     adaptive: bool
     scenario: Scenario
     record: Path | None = None
+    open_recording: TrialRecording | None = None
 
 
 @lru_cache(maxsize=1)
@@ -62,22 +75,23 @@ def _hcrf() -> HCRF:
 def _run_job(args: tuple[_Job, TrialConfig]) -> TrialResult:
     job, cfg = args
     hcrf = _hcrf() if job.adaptive else None
-    return run_trial(job.scenario, job.seed, job.adaptive, hcrf, cfg, job.subject, job.record)
+    return run_trial(job.scenario, job.seed, job.adaptive, hcrf, cfg, job.subject, job.record, job.open_recording)
 
 
-def _jobs(paths: Sequence[Path], cfg: ExperimentConfig, record_dir: Path | None) -> list[_Job]:
+def _jobs(paths: Sequence[Path], cfg: ExperimentConfig, rec: Recordings | None) -> list[_Job]:
     jobs: list[_Job] = []
     for k, path in enumerate(paths):
         base = load_scenario(path)
         for subject in make_subjects(base, cfg.subjects, cfg.seed * 1000 + k, cfg.subject):
             for adaptive in (True, False):
                 cond = "with" if adaptive else "without"
-                rec = None if record_dir is None else record_dir / f"{base.name}_s{subject.index:02d}_{cond}"
-                jobs.append(_Job(str(path), subject.index, subject.seed, adaptive, subject.scenario, rec))
+                where = None if rec is None else rec.folder / f"{base.name}_s{subject.index:02d}_{cond}"
+                opener = None if rec is None else rec.open
+                jobs.append(_Job(str(path), subject.index, subject.seed, adaptive, subject.scenario, where, opener))
     return jobs
 
 
-def _group_jobs(groups: dict[Path, str], cfg: ExperimentConfig, record_dir: Path | None) -> list[_Job]:
+def _group_jobs(groups: dict[Path, str], cfg: ExperimentConfig, rec: Recordings | None) -> list[_Job]:
     """One subject per scenario file, run as it is: subject ``k`` is the ``k``-th file of its group."""
     jobs: list[_Job] = []
     index: dict[str, int] = {}
@@ -87,8 +101,8 @@ def _group_jobs(groups: dict[Path, str], cfg: ExperimentConfig, record_dir: Path
         seed = int(np.random.SeedSequence([cfg.seed, k]).generate_state(1)[0])  # the episode's, per subject
         for adaptive in (True, False):
             cond = "with" if adaptive else "without"
-            rec = None if record_dir is None else record_dir / f"{scenario.name}_{cond}"
-            jobs.append(_Job(str(path), k, seed, adaptive, scenario, rec))
+            where = None if rec is None else rec.folder / f"{scenario.name}_{cond}"
+            jobs.append(_Job(str(path), k, seed, adaptive, scenario, where, None if rec is None else rec.open))
     return jobs
 
 
@@ -97,17 +111,17 @@ def run_trials(
     cfg: ExperimentConfig,
     jobs: int = 1,
     progress: Callable[[int, int, TrialResult], None] | None = None,
-    record_dir: Path | None = None,
+    recordings: Recordings | None = None,
     groups: dict[Path, str] | None = None,
 ) -> list[TrialResult]:
-    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as MCAP into ``record_dir``.
+    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as ``recordings`` says.
 
     With ``groups`` (scenario file -> group label, e.g. ``bench:test``), ``paths`` is not used:
     each file is one subject of its group, run as it is in both conditions.
     """
-    if record_dir is not None:
-        record_dir.mkdir(parents=True, exist_ok=True)
-    planned = _jobs(paths, cfg, record_dir) if groups is None else _group_jobs(groups, cfg, record_dir)
+    if recordings is not None:
+        recordings.folder.mkdir(parents=True, exist_ok=True)
+    planned = _jobs(paths, cfg, recordings) if groups is None else _group_jobs(groups, cfg, recordings)
     work = [(job, cfg.trial) for job in planned]
     results: list[TrialResult] = []
     if jobs <= 1:
@@ -248,16 +262,16 @@ def run_attending_experiment(
     jobs: int = 1,
     scenario_paths: Sequence[Path] | None = None,
     progress: Callable[[int, int, TrialResult], None] | None = None,
-    record_dir: Path | None = None,
+    recordings: Recordings | None = None,
     groups: dict[Path, str] | None = None,
 ) -> tuple[dict[str, Any], list[TrialResult]]:
-    """Run the whole design; the summary JSON and every trial's result (recorded as MCAP into ``record_dir``).
+    """Run the whole design; the summary JSON and every trial's result (recorded as ``recordings`` says).
 
     ``groups`` (scenario file -> ``family:split``): run each file once as it is, one subject
     of its group, and summarise per group (:func:`run_trials`).
     """
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
     start = time.perf_counter()
-    results = run_trials(paths, cfg, jobs, progress, record_dir, groups)
+    results = run_trials(paths, cfg, jobs, progress, recordings, groups)
     group_of = None if groups is None else {load_scenario(p).name: label for p, label in groups.items()}
     return summarise(results, time.perf_counter() - start, jobs, group_of), results

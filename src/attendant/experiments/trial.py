@@ -14,10 +14,10 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,14 +25,14 @@ from numpy.typing import ArrayLike
 from attendant.behaviour.actions import seated_pose
 from attendant.behaviour.waiting_position import WaitingPosition
 from attendant.experiments.attending_metrics import MetricsConfig, TrialLog, time_to_rest_s, trial_measures
-from attendant.io.recording import McapRecorder, RunRecorder
 from attendant.recognition.hcrf import HCRF
 from attendant.sim.config import RobotConfig, SimConfig
 from attendant.sim.env import GroundTruth, SimEnv
 from attendant.system.build import build_attendant
 from attendant.system.config import MAX_SPEED_MPS, AttendantConfig
-from attendant.system.pipeline import CycleReport
-from attendant.types import FloatArray, HumanState, LockState, Pose2D
+from attendant.system.output import StackOutput
+from attendant.system.report import CycleReport
+from attendant.types import FloatArray, HumanState, LaserScan, LockState, Odometry, Pose2D
 from attendant.validation import require_positive
 from attendant.world.scenario import Scenario, Sit
 
@@ -287,10 +287,20 @@ def _target_xy(truth: GroundTruth) -> tuple[FloatArray, float]:
     return np.asarray(t.legs_xy_m, dtype=np.float64).mean(axis=0), t.pose.yaw_rad
 
 
-def _open_recording(path: Path, scenario: Scenario) -> RunRecorder:
-    recorder = RunRecorder(McapRecorder.open(path, overwrite=True))  # the report's own folder
-    recorder.map(scenario.grid)
-    return recorder
+class TrialRecorder(Protocol):
+    """Where a trial's frames go while it runs (a rosbag2 folder: ``attendant.io.trial_recording``)."""
+
+    def frame(self, stamp_s: float, scans: Sequence[LaserScan], odometry: Odometry, output: StackOutput) -> None:
+        """Record one frame: the scans and odometry the attendant got at ``stamp_s`` (s) and what it decided."""
+        ...
+
+    def close(self) -> None:
+        """Finish the recording (it is complete and readable after this)."""
+        ...
+
+
+TrialRecording = Callable[[Path, Scenario], TrialRecorder]
+"""Opens the recording of one trial at a path, the scenario's map written first."""
 
 
 def _steady_median(stamps_s: ArrayLike, distances_m: ArrayLike, after_s: float) -> float:
@@ -315,12 +325,16 @@ def run_trial(
     cfg: TrialConfig | None = None,
     subject: int = 0,
     record: Path | None = None,
+    open_recording: TrialRecording | None = None,
 ) -> TrialResult:
     """Run one trial; never raises for what happens inside the loop (it is the outcome).
 
-    With ``record``, the trial is also written as a rosbag2 folder in MCAP (scans, odometry, the
-    map, and the attendant's commands, people, state and goals on the ROS 2 nodes' topics).
+    With ``record``, the trial is also written by ``open_recording`` at that path (a rosbag2
+    folder in MCAP with ``attendant.io.trial_recording.open_trial_recording``: scans, odometry,
+    the map, and the attendant's commands, people, state and goals on the ROS 2 nodes' topics).
     """
+    if record is not None and open_recording is None:
+        raise ValueError("record needs open_recording: what writes the trial's frames")
     cfg = cfg or TrialConfig()
     att_cfg = AttendantConfig(**{**cfg.attendant.__dict__, "adaptive": adaptive})
     env = SimEnv(scenario, sim_config_for(att_cfg))
@@ -342,7 +356,7 @@ def run_trial(
     last: CycleReport | None = None
     waiting: WaitingPosition | None = None
     waiting_scene: tuple[Pose2D, tuple[Pose2D, ...], Pose2D] | None = None
-    recorder = _open_recording(record, scenario) if record is not None else None
+    recorder = open_recording(record, scenario) if record is not None and open_recording is not None else None
     sits = sum(isinstance(a, Sit) for a in scenario.target.script)
     ends_seated = scenario.final_target_pose() is not None
     seat_ids: list[str | None] = []
@@ -403,7 +417,7 @@ def run_trial(
             break
     wall = time.perf_counter() - wall0
     if recorder is not None:
-        recorder.recorder.close()
+        recorder.close()
     log = TrialLog(
         stamps_s=np.asarray(rows["t"], dtype=np.float64),
         robot_xy_m=np.asarray(rows["robot"], dtype=np.float64).reshape(-1, 2),

@@ -1,9 +1,14 @@
 """Navigation: Monte Carlo localisation, arrival-time field, kinodynamic planner, controller.
 
-- :class:`MonteCarloLocalizer` (``localization``): pose and covariance on the given map.
+- :class:`MonteCarloLocalizer` (``localization``): pose and covariance on the given map;
+  its configuration, sensor model, motion model, resampling and recovery in ``mcl_config``,
+  ``mcl_likelihood``, ``mcl_motion``, ``mcl_resampling`` and ``mcl_recovery``, the scans'
+  end points in ``scan_geometry``.
 - :func:`arrival_time_field` (``arrival_field``): fast-marching arrival times to a goal.
 - :class:`KinodynamicPlanner` (``planner``): randomized kinodynamic tree guided by the
-  field, checked against the map and people predicted in (x, y, t).
+  field, checked against the map and people predicted in (x, y, t); its configuration,
+  node store, tree growth, path refinement and warm starts in ``planner_config``,
+  ``planner_tree``, ``planner_search``, ``planner_refinement`` and ``planner_warm_start``.
 - :class:`TrajectoryController` (``controller``): trajectory following with a safety stop.
 - :class:`Navigator` (``navigator``): one replan-and-follow cycle that never raises.
 """

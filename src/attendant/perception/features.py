@@ -91,7 +91,8 @@ def candidate_clusters(seg: Segmentation, config: CandidateConfig) -> IntArray:
     d = z[seg.starts] - z[seg.starts + seg.counts - 1]
     width_sq = (d * d.conj()).real
     keep = (seg.counts >= config.min_points) & (width_sq <= config.max_width_m * config.max_width_m)
-    return keep.nonzero()[0]
+    kept: IntArray = keep.nonzero()[0]
+    return kept
 
 
 _TURNING = frozenset({"mean_curvature_1pm", "mean_angular_difference_rad"})

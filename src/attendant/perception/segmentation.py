@@ -111,7 +111,7 @@ def _empty() -> Segmentation:
 def _beam_table(angle_min_rad: float, angle_increment_rad: float, num_beams: int) -> NDArray[np.complex128]:
     """Beam directions ``cos + i sin`` ``(N,)`` of one scanner geometry (cached, read-only)."""
     a = angle_min_rad + angle_increment_rad * np.arange(num_beams, dtype=np.float64)
-    e = np.exp(1j * a)
+    e: NDArray[np.complex128] = np.exp(1j * a)
     e.flags.writeable = False
     return e
 
@@ -243,4 +243,5 @@ def _range_profile_cuts(
         & (j - first + 1 >= k)
         & (last - j >= k)
     )
-    return cut_after[:-1]
+    cuts: NDArray[np.bool_] = cut_after[:-1]
+    return cuts

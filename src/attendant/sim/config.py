@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from attendant.sim.social import SocialConfig
 from attendant.types import Pose2D
 from attendant.validation import require_non_negative, require_positive
 
@@ -186,6 +187,7 @@ class HumanConfig:
     shuffle_speed_mps: float = 0.3
     waypoint_tolerance_m: float = 0.3
     torso_vertices: int = 24
+    social: SocialConfig = field(default_factory=SocialConfig)
 
     def __post_init__(self) -> None:
         for name in ("speed_range_mps", "body_scale_range", "step_frequency_range_hz", "leg_radius_range_m"):

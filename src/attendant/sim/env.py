@@ -25,24 +25,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from attendant.errors import InputFileError
+from attendant.sim.body import PersonParams
 from attendant.sim.clearance import point_circles_distance, point_polygons_distance, point_segments_distance
 from attendant.sim.config import SimConfig
 from attendant.sim.humans import (
     BodyState,
     PersonModel,
-    PersonParams,
+    Surroundings,
+    draw_people,
+    episode_streams,
     initial_state,
-    plan_tasks,
-    sample_params,
     step_person,
-    torso_outline,
 )
 from attendant.sim.lidar import apply_sensor_model, cast_rays, grid_boundary_segments, make_beam_table
 from attendant.sim.pedestrians import load_obsmat, pedestrian_path
 from attendant.sim.robot import RobotState, draw_odometry_bias, noisy_increments, step_robot
 from attendant.sim.shapes import Obstacles, PeopleGeometry, polygon_segments, seat_obstacles, walls
+from attendant.sim.social import Neighbours
 from attendant.types import FloatArray, HumanState, LaserScan, Odometry, Pose2D, Twist2D
-from attendant.world.scenario import PersonSpec, Scenario
+from attendant.world.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,7 +192,7 @@ class SimEnv:
 
     def reset(self, seed: int) -> Observation:
         """Start an episode: people drawn and placed, robot at the scenario's start; the first scans."""
-        people_seq, laser_seq, odom_seq = np.random.SeedSequence(seed).spawn(3)
+        people_seq, laser_seq, odom_seq = episode_streams(seed)
         people_rng = np.random.default_rng(people_seq)
         self._laser_rng = np.random.default_rng(laser_seq)
         pool = max(NOISE_POOL_SIZE, 4 * self._beams.total)
@@ -200,7 +201,7 @@ class SimEnv:
         self._odom_rng = np.random.default_rng(odom_seq)
         sc = self.scenario
         specs = (sc.target, *sc.others)
-        self._models = tuple(self._model(spec, spec is sc.target, people_rng) for spec in specs)
+        self._models = draw_people(specs, sc.seats, self.config.humans, people_rng, self._paths)
         self._people = tuple(initial_state(m, spec.start) for m, spec in zip(self._models, specs, strict=True))
         self._geometry = PeopleGeometry.of(self._models)
         self._dynamic = self._geometry.obstacles(self._people)
@@ -215,27 +216,15 @@ class SimEnv:
         self._clearances = self._clearances_at(self._robot.pose)
         return self._observe()
 
-    def _model(self, spec: PersonSpec, is_target: bool, rng: np.random.Generator) -> PersonModel:
-        cfg = self.config.humans
-        params = sample_params(spec, cfg, rng)
-        seats = {s.seat_id: s for s in self.scenario.seats}
-        path = self._paths.get(spec.person_id)
-        return PersonModel(
-            person_id=spec.person_id,
-            is_target=is_target,
-            params=params,
-            tasks=plan_tasks(spec.script, seats, params, cfg) if path is None else (),
-            torso_local_xy_m=torso_outline(params.torso_half_width_m, params.torso_half_depth_m, cfg.torso_vertices),
-            path_xy_m=path,
-        )
-
     def step(self, cmd: Twist2D) -> tuple[Observation, GroundTruth]:
         """Advance the world by ``dt_s`` with the robot commanded ``cmd`` (base frame)."""
         if not self._ready:
             raise RuntimeError("call reset(seed) before step()")
         dt = self.dt_s
+        around = self._surroundings()
         self._people = tuple(
-            step_person(m, s, self.config.humans, dt) for m, s in zip(self._models, self._people, strict=True)
+            step_person(m, s, self.config.humans, dt, around[i] if around else None)
+            for i, (m, s) in enumerate(zip(self._models, self._people, strict=True))
         )
         self._dynamic = self._geometry.obstacles(self._people)
         before = self._robot
@@ -252,6 +241,41 @@ class SimEnv:
         self._stamp_s = self._step_count * dt
         self._advance_odometry(before.pose, moved.pose)
         return self._observe(), self.truth()
+
+    def _surroundings(self) -> list[Surroundings | None]:
+        """What each robot-aware person keeps their distance from this step (empty: nobody is aware).
+
+        The robot (its footprint plus ``robot_comfort_m``) and every other person (their torso's
+        half width plus ``person_comfort_m``), at their current positions and velocities, and
+        the map's walls.
+        """
+        if not any(m.aware for m in self._models):
+            return []
+        social = self.config.humans.social
+        pose, twist = self._robot.pose, self._robot.twist
+        c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        xy = np.array([[pose.x_m, pose.y_m]] + [[p.x_m, p.y_m] for p in self._people])
+        vel = np.array(
+            [[c * twist.vx_mps - s * twist.vy_mps, s * twist.vx_mps + c * twist.vy_mps]]
+            + [list(p.velocity_xy_mps) for p in self._people]
+        )
+        reach = np.array(
+            [self.config.robot.footprint_radius_m + social.robot_comfort_m]
+            + [m.params.torso_half_width_m + social.person_comfort_m for m in self._models]
+        )
+        grid = self.scenario.grid
+
+        def clearance(x_m: float, y_m: float) -> float:
+            return float(grid.clearance_m(np.array([[x_m, y_m]]))[0])
+
+        out: list[Surroundings | None] = []
+        for i, model in enumerate(self._models):
+            if not model.aware:
+                out.append(None)
+                continue
+            keep = np.arange(xy.shape[0]) != i + 1
+            out.append(Surroundings(Neighbours(xy[keep], vel[keep], reach[keep]), clearance))
+        return out
 
     def _advance_odometry(self, before: Pose2D, after: Pose2D) -> None:
         d = before.inverse().compose(after)

@@ -19,15 +19,19 @@ STANDING otherwise (standing still, turning, shuffling, lowering, rising).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from attendant.sim.body import PersonParams, sample_params, torso_outline
 from attendant.sim.config import HumanConfig
 from attendant.sim.gait import GaitParams, GaitState, rest_feet, step_gait
+from attendant.sim.social import Clearance, Neighbours, social_velocity
+from attendant.sim.tasks import GoTo, Lower, Rise, Seated, Shuffle, Task, TurnTo, plan_tasks
 from attendant.types import FloatArray, HumanState, Pose2D, wrap_angle
 from attendant.world.furniture import Seat
-from attendant.world.scenario import Action, PersonSpec, Sit, Stand, StandUp, Walk
+from attendant.world.scenario import PersonSpec
 
 ARRIVAL_TOLERANCE_M = 0.03
 """A walk ends when the body is this close to its last waypoint."""
@@ -48,160 +52,14 @@ MOVING_HEADING_SPEED_MPS = 0.1
 """A replayed pedestrian turns to face their motion when faster than this."""
 
 
-@dataclass(frozen=True)
-class PersonParams:
-    """One person's body and gait, drawn per episode (see :func:`sample_params`)."""
-
-    speed_mps: float
-    body_scale: float
-    step_frequency_hz: float
-    leg_radius_m: float
-    torso_half_width_m: float
-    torso_half_depth_m: float
-    leg_spacing_m: float
-    knee_forward_m: float
-
-
-def sample_params(spec: PersonSpec, cfg: HumanConfig, rng: np.random.Generator) -> PersonParams:
-    """Draw a person's variation from ``rng`` (always the same number of draws per person)."""
-    speed, scale, freq, leg = (
-        float(rng.uniform(*r))
-        for r in (cfg.speed_range_mps, cfg.body_scale_range, cfg.step_frequency_range_hz, cfg.leg_radius_range_m)
-    )
-    speed = spec.speed_mps if spec.speed_mps is not None else speed
-    scale = spec.body_scale if spec.body_scale is not None else scale
-    return PersonParams(
-        speed_mps=speed,
-        body_scale=scale,
-        step_frequency_hz=freq,
-        leg_radius_m=leg,
-        torso_half_width_m=cfg.torso_width_m * scale / 2.0,
-        torso_half_depth_m=cfg.torso_depth_m * scale / 2.0,
-        leg_spacing_m=cfg.leg_spacing_m * scale,
-        knee_forward_m=cfg.knee_forward_m * scale,
-    )
-
-
-@dataclass(frozen=True)
-class GoTo:
-    """Walk through ``waypoints`` (m) at ``speeds`` (m/s, one per waypoint), stopping at the last."""
-
-    waypoints: tuple[tuple[float, float], ...]
-    speeds: tuple[float, ...]
-
-
-@dataclass(frozen=True)
-class TurnTo:
-    """Turn on the spot to ``yaw_rad``."""
-
-    yaw_rad: float
-
-
-@dataclass(frozen=True)
-class Shuffle:
-    """Step (backwards) at walking-in-place pace to ``(x_m, y_m)`` keeping the heading."""
-
-    x_m: float
-    y_m: float
-
-
-@dataclass(frozen=True)
-class Lower:
-    """Lower the torso from ``start`` onto ``hips`` (the seat) over ``duration_s``."""
-
-    seat_id: str
-    start: Pose2D
-    hips: Pose2D
-    seat_height_m: float
-    duration_s: float
-
-
-@dataclass(frozen=True)
-class Seated:
-    """Stay seated for ``duration_s`` (inf: for good)."""
-
-    seat_id: str
-    hips: Pose2D
-    seat_height_m: float
-    duration_s: float
-
-
-@dataclass(frozen=True)
-class Rise:
-    """Raise the torso from ``hips`` (the seat) to ``end`` over ``duration_s``."""
-
-    seat_id: str
-    hips: Pose2D
-    end: Pose2D
-    seat_height_m: float
-    duration_s: float
-
-
-@dataclass(frozen=True)
-class Hold:
-    """Stand still for ``duration_s`` (inf: for good)."""
-
-    duration_s: float
-
-
-Task = GoTo | TurnTo | Shuffle | Lower | Seated | Rise | Hold
-
-
-def plan_tasks(
-    script: tuple[Action, ...], seats: dict[str, Seat], params: PersonParams, cfg: HumanConfig
-) -> tuple[Task, ...]:
-    """Expand a scenario script into motion tasks.
-
-    Consecutive walks (and the walk to a seat) merge into one path, so the person passes
-    intermediate waypoints without stopping. Walking or standing while seated stands up first.
-    """
-    tasks: list[Task] = []
-    seated: Seated | None = None
-
-    def rise() -> None:
-        nonlocal seated
-        if seated is not None:
-            end = seated.hips.compose(Pose2D(params.knee_forward_m, 0.0, 0.0))
-            tasks.append(Rise(seated.seat_id, seated.hips, end, seated.seat_height_m, cfg.stand_up_s))
-            seated = None
-
-    def go(points: tuple[tuple[float, float], ...], speed: float) -> None:
-        last = tasks[-1] if tasks else None
-        if isinstance(last, GoTo):
-            tasks[-1] = GoTo(last.waypoints + points, last.speeds + (speed,) * len(points))
-        else:
-            tasks.append(GoTo(points, (speed,) * len(points)))
-
-    for action in script:
-        if isinstance(action, Walk):
-            rise()
-            go(action.waypoints_xy_m, action.speed_mps or params.speed_mps)
-        elif isinstance(action, Sit):
-            rise()
-            seat = seats[action.seat_id]
-            hips = seat.sitting_pose(action.offset_across_m)
-            approach = seat.approach_pose(action.offset_across_m)
-            before = hips.compose(Pose2D(params.knee_forward_m, 0.0, 0.0))
-            go(((approach.x_m, approach.y_m),), params.speed_mps)
-            tasks.append(TurnTo(hips.yaw_rad))
-            tasks.append(Shuffle(before.x_m, before.y_m))
-            tasks.append(Lower(seat.seat_id, before, hips, seat.seat_height_m, cfg.sit_down_s))
-            seated = Seated(seat.seat_id, hips, seat.seat_height_m, action.duration_s)
-            tasks.append(seated)
-        elif isinstance(action, StandUp):
-            rise()
-        elif isinstance(action, Stand):
-            rise()
-            tasks.append(Hold(action.duration_s))
-    return tuple(tasks)
-
-
 @dataclass(frozen=True, eq=False)
 class PersonModel:
     """Everything about a person that stays fixed through an episode.
 
     ``path_xy_m`` ``(T, 2)``: a replayed pedestrian's position at every step (None for a
-    scripted person). ``torso_local_xy_m`` ``(V, 2)``: the torso outline in the body frame
+    scripted person). ``aware``: the person keeps their distance from the robot, the others
+    and the walls while walking (:mod:`attendant.sim.social`); otherwise they walk their
+    script blind to the robot. ``torso_local_xy_m`` ``(V, 2)``: the torso outline in the body frame
     (x forward), clockwise so that its outside is on the left of each edge.
     """
 
@@ -211,17 +69,12 @@ class PersonModel:
     tasks: tuple[Task, ...]
     torso_local_xy_m: FloatArray
     path_xy_m: FloatArray | None = None
+    aware: bool = False
 
     @property
     def gait(self) -> GaitParams:
         """The gait parameters."""
         return GaitParams(self.params.step_frequency_hz, self.params.leg_spacing_m)
-
-
-def torso_outline(half_width_m: float, half_depth_m: float, vertices: int) -> FloatArray:
-    """An ellipse polygon ``(V, 2)`` in the body frame (x forward, y left), clockwise."""
-    a = -np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
-    return np.stack([half_depth_m * np.cos(a), half_width_m * np.sin(a)], axis=1)
 
 
 @dataclass(frozen=True)
@@ -252,6 +105,45 @@ class BodyState:
     def pose(self) -> Pose2D:
         """Torso centre and body heading."""
         return Pose2D(self.x_m, self.y_m, self.yaw_rad)
+
+
+def episode_streams(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequence, np.random.SeedSequence]:
+    """The three independent random streams of an episode of ``seed``: people, laser noise, odometry noise."""
+    people, laser, odometry = np.random.SeedSequence(seed).spawn(3)
+    return people, laser, odometry
+
+
+def draw_people(
+    scenario_people: Sequence[PersonSpec],
+    seats: Sequence[Seat],
+    cfg: HumanConfig,
+    rng: np.random.Generator,
+    paths: Mapping[str, FloatArray] | None = None,
+) -> tuple[PersonModel, ...]:
+    """Each person of ``scenario_people`` (the target first) drawn from ``rng`` in order.
+
+    A person with a replayed path in ``paths`` (``(T, 2)`` m, by person id) follows it and has
+    no script tasks; everyone else walks and sits by their script.
+    """
+    by_id = {s.seat_id: s for s in seats}
+    models = []
+    for i, spec in enumerate(scenario_people):
+        params = sample_params(spec, cfg, rng)
+        path = None if paths is None else paths.get(spec.person_id)
+        models.append(
+            PersonModel(
+                person_id=spec.person_id,
+                is_target=i == 0,
+                params=params,
+                tasks=plan_tasks(spec.script, by_id, params, cfg) if path is None else (),
+                torso_local_xy_m=torso_outline(
+                    params.torso_half_width_m, params.torso_half_depth_m, cfg.torso_vertices
+                ),
+                path_xy_m=path,
+                aware=spec.aware and path is None,
+            )
+        )
+    return tuple(models)
 
 
 def initial_state(model: PersonModel, start: Pose2D) -> BodyState:
@@ -338,15 +230,29 @@ def _frozen(
     )
 
 
-def step_person(model: PersonModel, s: BodyState, cfg: HumanConfig, dt_s: float) -> BodyState:
-    """Advance one person by ``dt_s`` (pure: returns the new state)."""
+@dataclass(frozen=True, eq=False)
+class Surroundings:
+    """What a robot-aware walker steers around this step: neighbours and the map's clearance."""
+
+    neighbours: Neighbours
+    clearance: Clearance | None
+
+
+def step_person(
+    model: PersonModel, s: BodyState, cfg: HumanConfig, dt_s: float, around: Surroundings | None = None
+) -> BodyState:
+    """Advance one person by ``dt_s`` (pure: returns the new state).
+
+    ``around``: for a robot-aware person (``model.aware``), what they keep their distance from
+    while walking; ignored for everyone else.
+    """
     if model.path_xy_m is not None:
         return _step_replay(model, s, cfg, dt_s)
     if s.task >= len(model.tasks):
         return _hold(model, s, dt_s, math.inf)
     task = model.tasks[s.task]
     if isinstance(task, GoTo):
-        return _step_goto(model, s, task, cfg, dt_s)
+        return _step_goto(model, s, task, cfg, dt_s, around if model.aware else None)
     if isinstance(task, TurnTo):
         err = wrap_angle(task.yaw_rad - s.yaw_rad)
         turn = _clip(err, cfg.turn_in_place_radps * dt_s)
@@ -385,7 +291,9 @@ def _lerp_pose(a: Pose2D, b: Pose2D, f: float) -> Pose2D:
     )
 
 
-def _step_goto(model: PersonModel, s: BodyState, task: GoTo, cfg: HumanConfig, dt: float) -> BodyState:
+def _step_goto(
+    model: PersonModel, s: BodyState, task: GoTo, cfg: HumanConfig, dt: float, around: Surroundings | None
+) -> BodyState:
     i = s.waypoint
     last = len(task.waypoints) - 1
     wx, wy = task.waypoints[i]
@@ -396,10 +304,26 @@ def _step_goto(model: PersonModel, s: BodyState, task: GoTo, cfg: HumanConfig, d
         d = math.hypot(wx - s.x_m, wy - s.y_m)
     if i == last and d <= max(ARRIVAL_TOLERANCE_M, s.speed_mps * dt) and s.speed_mps <= cfg.accel_mps2 * dt:
         return _moved(s, wx, wy, s.yaw_rad, 0.0, dt, model, HumanState.WALKING, _next(s))
-    err = wrap_angle(math.atan2(wy - s.y_m, wx - s.x_m) - s.yaw_rad)
+    heading = math.atan2(wy - s.y_m, wx - s.x_m)
+    preferred = task.speeds[i]
+    if around is not None:
+        vx, vy = social_velocity(
+            s.x_m,
+            s.y_m,
+            s.yaw_rad,
+            (preferred * math.cos(heading), preferred * math.sin(heading)),
+            s.velocity_xy_mps,
+            model.params.torso_half_width_m,
+            around.neighbours,
+            around.clearance,
+            cfg.social,
+        )
+        preferred = math.hypot(vx, vy)
+        heading = math.atan2(vy, vx) if preferred > 1e-9 else heading
+    err = wrap_angle(heading - s.yaw_rad)
     turn = _clip(err, cfg.max_turn_rate_radps * dt)
     yaw = wrap_angle(s.yaw_rad + turn)
-    v_des = task.speeds[i] * max(0.0, math.cos(err - turn))
+    v_des = preferred * max(0.0, math.cos(err - turn))
     if i == last:
         # Brake at half the acceleration limit, so the speed follows the curve and ends near zero;
         # and no faster than a turning circle of half the remaining distance allows (v / w <= d / 2),

@@ -1,7 +1,11 @@
 """Wiring: the default attendant from a map, its seats and a configuration.
 
 :func:`build_attendant` is what the simulator experiments use; :func:`build_stack` is the
-factory the ROS 2 node and bag replay find by name (``attendant.system:build_stack``).
+factory the ROS 2 node and bag replay find by name (``attendant.system:build_stack``). The
+stages are the defaults of :mod:`attendant.system.interfaces`: the leg detector, the UKF
+tracker with the target lock, the HCRF state machine with the rise watch (or, not adaptive,
+follow only), the action table, Monte Carlo localisation (or dead reckoning from a known
+start), the kinodynamic planner, the trajectory controller and the safety layer.
 """
 
 from __future__ import annotations
@@ -20,8 +24,19 @@ from attendant.perception.detector import PeopleDetector, load_default_detector
 from attendant.recognition import load_default_model
 from attendant.recognition.hcrf import HCRF
 from attendant.recognition.state_machine import StateMachine
+from attendant.safety.layer import SafetyLayer
 from attendant.system.config import AttendantConfig, load_config
+from attendant.system.interfaces import Localiser, Recogniser
 from attendant.system.pipeline import Attendant
+from attendant.system.rising import RiseWatch
+from attendant.system.seats import navigation_grid
+from attendant.system.stages import (
+    DeadReckoning,
+    FollowOnlyRecogniser,
+    LockedTracker,
+    MclLocaliser,
+    StateMachineRecogniser,
+)
 from attendant.tracking.lock import TargetLock
 from attendant.tracking.static_map import MapBirthFilter
 from attendant.tracking.tracker import PeopleTracker
@@ -60,35 +75,54 @@ def build_attendant(
             localisation, which needs the robot to move before it converges).
         seed: seed of the localiser's and planner's randomness.
         hcrf: the recognition model (the shipped one when None; unused when not adaptive).
+
+    Raises:
+        ValueError: ``config.localize`` is off and ``initial_pose`` is None (dead reckoning
+            needs a start).
     """
     cfg = config if config is not None else AttendantConfig()
     rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2)]
-    localizer: MonteCarloLocalizer | None = None
+    localiser: Localiser
     if cfg.localize:
-        localizer = MonteCarloLocalizer(grid, cfg.mcl, rngs[0])
+        mcl = MonteCarloLocalizer(grid, cfg.mcl, rngs[0])
         if initial_pose is not None:
-            localizer.initialize(initial_pose)
+            mcl.initialize(initial_pose)
         else:
-            localizer.initialize_global()
-    state_machine = None
+            mcl.initialize_global()
+        localiser = MclLocaliser(mcl)
+    elif initial_pose is None:
+        raise ValueError("without a localiser the initial pose must be given")
+    else:
+        localiser = DeadReckoning(initial_pose)
+    recogniser: Recogniser
+    rise: RiseWatch | None = None
     if cfg.adaptive:
         state_machine = StateMachine(hcrf if hcrf is not None else load_default_model(), cfg.state_machine)
+        recogniser = StateMachineRecogniser(state_machine, seats)
+        rise = RiseWatch(state_machine, seats, cfg.rising)
         selector = ActionSelector(default_action_table(cfg.follow, cfg.waiting))
     else:
+        recogniser = FollowOnlyRecogniser()
         selector = follow_only_table(cfg)
+    nav_grid = navigation_grid(grid, seats)
+    safety = SafetyLayer(
+        nav_grid, seats, cfg.separation, cfg.yielding, cfg.planner.robot_radius_m, cfg.rising.make_room_s
+    )
     return Attendant(
-        grid=grid,
-        seats=seats,
-        config=cfg,
+        grid,
+        nav_grid,
+        seats,
+        cfg,
         detector=PeopleDetector(load_default_detector(cfg.detector.legs), cfg.detector),
-        tracker=PeopleTracker(cfg.tracker, MapBirthFilter(grid)),
-        lock=TargetLock(cfg.lock),
-        state_machine=state_machine,
-        selector=selector,
-        localizer=localizer,
+        tracker=LockedTracker(PeopleTracker(cfg.tracker, MapBirthFilter(grid)), TargetLock(cfg.lock)),
+        recogniser=recogniser,
+        behaviour=selector,
+        localiser=localiser,
         planner=KinodynamicPlanner(cfg.planner),
         controller=TrajectoryController(cfg.controller),
+        safety=safety,
         rng=rngs[1],
+        rise=rise,
         initial_pose=initial_pose,
     )
 

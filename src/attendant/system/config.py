@@ -27,10 +27,10 @@ from attendant.navigation.planner import PlannerConfig
 from attendant.navigation.pursuit import PursuitConfig
 from attendant.perception.detector import PeopleDetectorConfig
 from attendant.recognition.state_machine import StateMachineConfig
+from attendant.safety.separation import SeparationConfig
+from attendant.safety.watchdog import WatchdogConfig
+from attendant.safety.yielding import YieldConfig
 from attendant.system.rising import RiseConfig
-from attendant.system.safety import SeparationConfig
-from attendant.system.watchdog import WatchdogConfig
-from attendant.system.yielding import YieldConfig
 from attendant.tracking.lock import LockConfig
 from attendant.tracking.motion import MotionConfig
 from attendant.tracking.tracker import TrackerConfig

@@ -11,7 +11,8 @@ that mean (a person still lowering onto the seat starts it again) is the baselin
 ``shift_m`` or more forward of it (along the seat's facing) means the person is rising. The scanners see the side of the torso
 that faces them, so the centroid of what they see moves when the robot does: the baseline is
 formed anew whenever the robot has moved more than ``robot_still_m`` from where it stood when
-the baseline began.
+the baseline began. :class:`RiseWatch` runs the monitor every frame while the target
+counts as seated on a registered seat and moves the state machine to STANDING on a rise.
 """
 
 from __future__ import annotations
@@ -22,8 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from attendant.types import FloatArray, LaserScan, Pose2D
+from attendant.recognition.state_machine import StateMachine
+from attendant.types import FloatArray, HumanState, LaserScan, Pose2D, Track
 from attendant.validation import require_positive
+from attendant.world.furniture import Seat
 
 
 @dataclass(frozen=True)
@@ -137,3 +140,43 @@ def waist_points(scans: Sequence[LaserScan], pose: Pose2D, min_height_m: float) 
         local = scan.mount.transform_points(scan.points_xy())
         out.append(pose.transform_points(local))  # base frame -> map
     return np.vstack(out) if out else np.zeros((0, 2))
+
+
+class RiseWatch:
+    """The :class:`RiseMonitor` on the target while the state machine has them sitting on a registered seat.
+
+    Args:
+        state_machine: the recogniser's state machine (its seat, its state, and its
+            :meth:`~attendant.recognition.state_machine.StateMachine.rise`).
+        seats: the registered seats.
+        config: where the torso is looked for and how far it must move.
+    """
+
+    def __init__(self, state_machine: StateMachine, seats: Sequence[Seat], config: RiseConfig) -> None:
+        self.state_machine = state_machine
+        self.seats = tuple(seats)
+        self.config = config
+        self._monitor = RiseMonitor(config)
+
+    def watch(
+        self, stamp_s: float, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None, seated: bool
+    ) -> HumanState | None:
+        """STANDING (from :meth:`StateMachine.rise`) when the torso shifted ``shift_m`` forward, else None.
+
+        The monitor watches only while the target is known, counts as ``seated`` (the safety
+        layer's verdict) and is recognised as sitting on a registered seat; otherwise, and
+        after a rise, its baseline is forgotten.
+        """
+        sm, cfg = self.state_machine, self.config
+        seat = next((x for x in self.seats if x.seat_id == sm.seat_id), None)
+        if target is None or seat is None or not seated or sm.state is not HumanState.SITTING:
+            self._monitor.reset()
+            return None
+        points = waist_points(scans, pose, cfg.waist_min_height_m)
+        legs, robot = np.array([target.x_m, target.y_m]), np.array([pose.x_m, pose.y_m])
+        shift = self._monitor.update(stamp_s, legs, seat.pose.yaw_rad, points, robot)
+        if shift is None or not shift >= cfg.shift_m:  # a NaN shift is no rise
+            return None
+        state = sm.rise(stamp_s, shift)
+        self._monitor.reset()
+        return state

@@ -1,44 +1,80 @@
 """Target lock: which track is the person the robot attends, kept through crossings and occlusions.
 
-Acquisition: the nearest confirmed track in front of the robot (within
-``acquire_max_distance_m`` and ``acquire_half_angle_rad`` of the robot's heading), or a
-track id given by the caller.
+Positions are in metres, velocities in m/s, stamps in seconds, all in the tracks' frame.
+Every :meth:`TargetLock.update` applies one rule set, in this order (each rule has its
+tests in ``tests/tracking/test_tracking_lock.py``):
 
-While the target's track exists the lock follows it: ``LOCKED`` when it was measured in
-this scan, ``COASTING`` when the tracker predicts it through an occlusion. When the track
-is deleted, the lock extrapolates the target itself (velocity decaying with
-``coast_velocity_time_s``) and stays ``COASTING`` up to ``lost_after_s``, then ``LOST``; a
-target last seen standing still or seated (slower than ``still_speed_mps``) is where it was
-far longer than a walker, and stays ``COASTING`` up to ``still_lost_after_s`` (a seated
-person's legs under a bench or in the robot's near field can go undetected for seconds).
-Re-acquisition never jumps to someone else: only a track that did not exist while the
-target was last seen (a new track, so not a bystander the tracker already knew) may
-take over, and only if it appeared within a radius of the predicted position that grows
-with the time since the target was seen (``reacquire_radius_m +
-reacquire_speed_mps * t``, at most ``reacquire_max_radius_m``), its velocity is
-consistent with the target's extrapolated velocity (``reacquire_max_speed_change_mps``;
-the extrapolation decays, so a target that stopped or sat down while hidden is found), it is
-not nearer to where another person stood when the target was lost than to the target's
-predicted position (a bystander standing there, slower than ``still_speed_mps``, whose
-track was dropped and born again is not the target; a new track's velocity is unknown, so
-only tracks followed for ``settled_after_s`` count),
-and no other candidate is nearly as close (``reacquire_ambiguity_ratio``).
+1. **Acquire** (no target yet): the track with the id the caller asked for (``COASTING``
+   if it coasts), else the nearest measured track in front of the robot, within
+   ``acquire_max_distance_m`` and ``acquire_half_angle_rad`` of its heading: ``LOCKED``.
+   No such track: ``NONE``.
+2. **Keep**: the target's track is measured in this scan: ``LOCKED`` on it.
+3. **Re-acquire** (the target's track coasts or is gone): a track takes over, ``LOCKED``
+   and counted in ``reacquisitions``, if it is
 
-Identity check: the tracker itself can swap identities when the target walks close past a
-standing bystander: the target's track takes the bystander's legs and stops, and the target
-walks on as a new track or as the bystander's. A newborn or standing track that comes within
-``identity_watch_radius_m`` of the target is watched for ``identity_check_s``. The lock
-moves to it once it moves on as the target was moving ``identity_lookback_s`` before (within
-``identity_speed_change_mps`` of that velocity, and nearer the constant-velocity prediction
-from then) while the target's track has lost that velocity: by ``identity_stop_change_mps``
-for a newborn, or by coming to stand within ``identity_swap_radius_m`` of where the standing
-one stood (the two swapped places), for ``identity_updates`` updates in a row. A target who
-stops, turns or sits keeps the lock: the other then does not move as the target did; a
-companion walking beside the target is not watched (neither newborn nor standing). One swap
-needs no motion: the target walks in front of a bystander who is hidden behind them, their
-track takes the bystander's legs and stands there (the bystander's own track coasts), and the
-target, arriving at a seat, stops as a new track; a newborn nearer the prediction then takes
-over when the target's track stands where that bystander stood (see ``_swapped``).
+   a. new: unknown to the lock when the target's track was last measured (never a
+      bystander the tracker already knew);
+   b. measured in this scan;
+   c. within ``reacquire_radius_m + reacquire_speed_mps * t`` (at most
+      ``reacquire_max_radius_m``) of the predicted position, ``t`` the time since the
+      target's track was last measured;
+   d. within ``reacquire_max_speed_change_mps`` of the predicted velocity (the
+      prediction's velocity decays, so a target that stopped or sat down while hidden is
+      found);
+   e. no nearer to where a standing person stood when the target was lost than to the
+      predicted position (that person's track dropped and born again; standing as in
+      rule 6);
+   f. unambiguous: every other candidate is at least ``reacquire_ambiguity_ratio`` times
+      as far from the prediction (distances below 0.1 m count as 0.1 m).
+
+   The prediction is the tracker's coasting track while it exists, else the last measured
+   state extrapolated with its velocity decaying with time constant ``coast_velocity_time_s``.
+4. **Coast**: no take-over, and the target's track was last measured at most
+   ``lost_after_s`` ago, or ``still_lost_after_s`` if it was then slower than
+   ``still_speed_mps`` (a seated person's legs under a bench or in the robot's near field
+   can go undetected for seconds): ``COASTING``, the estimate being the prediction.
+5. **Lost**: longer, or the target's track was never measured (a requested id that only
+   coasted): ``LOST``, the estimate still the prediction. The lock keeps the target's id:
+   rules 2 and 3 still apply.
+
+Then the identity check, since the tracker itself can swap identities when the target
+walks close past a standing person (the target's track takes the other's legs and stops,
+and the target walks on as a new track or as the other's):
+
+6. **Watch**: while the target walked, ``identity_lookback_s`` ago, at
+   ``identity_min_speed_mps`` or faster, a measured track that comes within
+   ``identity_watch_radius_m`` of the target's estimate and is newborn (first seen in this
+   scan) or standing (someone else, followed for ``settled_after_s``, slower than
+   ``still_speed_mps``; a newborn track's velocity is its prior, not a measurement) is
+   watched until ``identity_check_s[1]`` after it came near (or until its track is gone),
+   against the target's measured state ``identity_lookback_s`` before it came near (the
+   reference). It is tested by rules 7 and 8 from ``identity_check_s[0]`` on, in every
+   update in which both it and the target's track are measured.
+7. **Swap, motion**: the watched track is nearer than the target's track to the
+   reference's constant-velocity prediction, and within ``identity_watch_radius_m`` of it;
+   its velocity is within ``identity_speed_change_mps`` of the reference's (a newborn's:
+   plus two standard deviations of its velocity estimate) while the target's track's
+   differs by more than that; and the target's track has lost the reference velocity by
+   at least ``identity_stop_change_mps`` (a newborn watched) or is within
+   ``identity_swap_radius_m`` of where the watched one stood when it came near (a
+   standing one watched: the two swapped places).
+8. **Swap, hidden bystander** (no motion needed): the target walks in front of someone
+   hidden behind them, its track takes that person's legs and stands there (their own
+   track coasts or is gone), and the target, arriving at a seat, stops as a new track. A
+   newborn watched track nearer than the target's track to the reference's prediction,
+   and no farther from the reference position than the target could have walked since
+   (at the reference's speed) plus ``identity_watch_radius_m``, is the target when
+   the target's track, slower than ``still_speed_mps``, stands within
+   ``identity_swap_radius_m`` of where a standing person stood (in the last
+   ``identity_check_s[1]``) whose track now coasts or is gone, a place the reference was
+   not within ``identity_swap_radius_m`` of.
+
+   Rule 7 or 8 holding for ``identity_updates`` tested updates in a row moves the lock
+   to the watched track: ``LOCKED``, counted in ``reacquisitions``.
+9. **No swap**: a target who stops, turns or sits keeps the lock (no other track moves on
+   as the target did); so does a target who walks up to a standing person (no newborn
+   nearer where the target was heading); a companion walking beside the target is never
+   watched (neither newborn nor standing).
 """
 
 from __future__ import annotations
@@ -49,11 +85,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from attendant.types import LockState, Pose2D, Track
+from attendant.validation import require_non_negative, require_positive
+
+_XY = tuple[float, float]
+"""A position ``(x_m, y_m)`` in the tracks' frame."""
 
 
 @dataclass(frozen=True)
 class LockConfig:
-    """Parameters of :class:`TargetLock` (see the module docstring)."""
+    """Parameters of :class:`TargetLock` (the rules that use them: see the module docstring)."""
 
     acquire_max_distance_m: float = 3.0
     acquire_half_angle_rad: float = math.radians(35.0)
@@ -77,7 +117,8 @@ class LockConfig:
     identity_updates: int = 3
 
     def __post_init__(self) -> None:
-        for name in (
+        require_positive(
+            self,
             "acquire_max_distance_m",
             "acquire_half_angle_rad",
             "lost_after_s",
@@ -94,12 +135,8 @@ class LockConfig:
             "identity_stop_change_mps",
             "identity_min_speed_mps",
             "identity_swap_radius_m",
-        ):
-            value = getattr(self, name)
-            if not value > 0.0:
-                raise ValueError(f"{name} must be positive, got {value}")
-        if self.reacquire_speed_mps < 0.0:
-            raise ValueError(f"reacquire_speed_mps must be >= 0, got {self.reacquire_speed_mps}")
+        )
+        require_non_negative(self, "reacquire_speed_mps")
         if self.identity_updates < 1:
             raise ValueError(f"identity_updates must be >= 1, got {self.identity_updates}")
         lo, hi = self.identity_check_s
@@ -111,21 +148,40 @@ class LockConfig:
             raise ValueError(f"reacquire_ambiguity_ratio must be >= 1, got {self.reacquire_ambiguity_ratio}")
 
 
+@dataclass(frozen=True)
+class _Loss:
+    """What the lock knew when the target's track first went unmeasured (rules 3a and 3e).
+
+    ``known_ids``: every track id seen before that update; ``standing_xy_m``: where the
+    standing people of that update stood.
+    """
+
+    known_ids: frozenset[int]
+    standing_xy_m: tuple[_XY, ...]
+
+
 @dataclass
 class _Watch:
-    """A track that came near the target: since when, the target's state before, how it stood,
-    and for how many updates in a row it has looked like the target (``evidence``)."""
+    """A track that came near the target (rule 6).
+
+    Attributes:
+        track_id: the watched track; since_s: when it came near (s).
+        reference: the target's measured state ``identity_lookback_s`` before that.
+        newborn: it was first seen then (else it was standing).
+        other_xy_m: where it was then.
+        evidence: for how many tested updates in a row rule 7 or 8 has held.
+    """
 
     track_id: int
     reference: Track
     since_s: float
     newborn: bool
-    other_xy_m: tuple[float, float]
+    other_xy_m: _XY
     evidence: int = 0
 
 
 class TargetLock:
-    """Keeps one person locked as the target across the tracker's updates.
+    """Keeps one person locked as the target across the tracker's updates (rules: module docstring).
 
     Args:
         config: lock parameters.
@@ -137,16 +193,15 @@ class TargetLock:
         self._requested_id = target_id
         self._target_id: int | None = None
         self._state = LockState.NONE
-        self._last: Track | None = None
+        self._last: Track | None = None  # the target's last measured track
         self._estimate: Track | None = None
-        self._known_ids: set[int] = set()
-        self._known_at_loss: set[int] | None = None
-        self._others_at_loss: list[tuple[float, float]] = []
+        self._loss: _Loss | None = None  # set while the target's track is unmeasured
         self._handovers = 0
-        self._history: deque[Track] = deque()
+        self._known_ids: set[int] = set()
+        self._first_seen_s: dict[int, float] = {}  # current track ids -> first stamp (s)
+        self._history: deque[Track] = deque()  # the target's recent measured tracks
         self._watches: list[_Watch] = []
-        self._first_seen_s: dict[int, float] = {}
-        self._standing_spots: dict[int, tuple[float, float, float]] = {}  # id -> (x, y, last stamp)
+        self._standing_spots: dict[int, tuple[float, float, float]] = {}  # id -> (x_m, y_m, last stamp_s)
 
     @property
     def target_id(self) -> int | None:
@@ -160,11 +215,11 @@ class TargetLock:
 
     @property
     def reacquisitions(self) -> int:
-        """How often the target was handed to a new track after losing its own."""
+        """How often the lock moved to another track (rules 3, 7 and 8)."""
         return self._handovers
 
     def target(self) -> Track | None:
-        """The target's track, or the lock's extrapolation while it is coasting or lost."""
+        """The target's track, or the lock's prediction of it while it is coasting or lost."""
         return self._estimate
 
     def update(self, tracks: Sequence[Track], stamp_s: float, robot_pose: Pose2D | None = None) -> LockState:
@@ -182,25 +237,136 @@ class TargetLock:
         by_id = {t.track_id: t for t in tracks}
         self._first_seen_s = {i: self._first_seen_s.get(i, stamp_s) for i in by_id}
         if self._target_id is None:
-            chosen = self._acquire(tracks, robot_pose)
+            chosen = self._acquire(tracks, robot_pose)  # rule 1
             if chosen is not None:
                 self._follow(chosen)
         else:
-            self._keep(by_id.get(self._target_id), tracks, stamp_s)
-            self._check_identity(by_id, stamp_s)
-        self._note_standing(tracks, stamp_s)
+            own = by_id.get(self._target_id)
+            if own is not None and not own.coasting:
+                self._follow(own)  # rule 2
+            else:
+                self._bridge(own, tracks, stamp_s)  # rules 3 to 5
+            self._check_identity(by_id, stamp_s)  # rules 6 to 9
+        self._remember_standing(tracks, stamp_s)
         self._known_ids.update(by_id)
         return self._state
 
-    def _note_standing(self, tracks: Sequence[Track], stamp_s: float) -> None:
-        """Remember where other people stood (for ``identity_check_s[1]`` after they were last seen there)."""
+    def _follow(self, track: Track) -> None:
+        self._target_id = track.track_id
+        self._estimate = track
+        if track.coasting:
+            self._state = LockState.COASTING
+        else:
+            self._state = LockState.LOCKED
+            self._last = track
+            self._loss = None
+
+    def _standing(self, track: Track) -> bool:
+        """Whether ``track`` is someone else, measured now, followed for ``settled_after_s`` and standing."""
+        if track.track_id == self._target_id or track.coasting:
+            return False
+        first = self._first_seen_s.get(track.track_id, track.stamp_s)
+        settled = track.stamp_s - first >= self.config.settled_after_s
+        return bool(settled and track.speed_mps < self.config.still_speed_mps)
+
+    def _remember_standing(self, tracks: Sequence[Track], stamp_s: float) -> None:
+        """Note where standing people stand, for ``identity_check_s[1]`` after they were last seen there (rule 8)."""
         for t in tracks:
-            if self._standing_other(t):
+            if self._standing(t):
                 self._standing_spots[t.track_id] = (t.x_m, t.y_m, stamp_s)
             elif not t.coasting:
                 self._standing_spots.pop(t.track_id, None)  # measured and moving (or the target)
         horizon = self.config.identity_check_s[1]
         self._standing_spots = {i: v for i, v in self._standing_spots.items() if stamp_s - v[2] <= horizon}
+
+    # Rule 1
+
+    def _acquire(self, tracks: Sequence[Track], robot_pose: Pose2D | None) -> Track | None:
+        cfg = self.config
+        if self._requested_id is not None:
+            return next((t for t in tracks if t.track_id == self._requested_id), None)
+        to_robot = robot_pose.inverse() if robot_pose is not None else Pose2D(0.0, 0.0, 0.0)
+        best: Track | None = None
+        best_d = math.inf
+        for t in tracks:
+            if t.coasting:
+                continue
+            local = to_robot.compose(Pose2D(t.x_m, t.y_m))
+            d = math.hypot(local.x_m, local.y_m)
+            if local.x_m <= 0.0 or d > cfg.acquire_max_distance_m:
+                continue
+            if abs(math.atan2(local.y_m, local.x_m)) > cfg.acquire_half_angle_rad:
+                continue
+            if d < best_d:
+                best, best_d = t, d
+        return best
+
+    # Rules 3 to 5
+
+    def _bridge(self, own: Track | None, tracks: Sequence[Track], stamp_s: float) -> None:
+        """The target's track ``own`` coasts (or is ``None``, gone): re-acquire, coast or be lost."""
+        if self._loss is None:
+            standing = tuple((t.x_m, t.y_m) for t in tracks if self._standing(t))
+            self._loss = _Loss(frozenset(self._known_ids), standing)
+        predicted = own if own is not None else self._extrapolated(stamp_s)
+        successor = self._successor(tracks, stamp_s, predicted, self._loss)
+        if successor is not None:
+            self._handovers += 1
+            self._follow(successor)  # rule 3
+            return
+        self._estimate = predicted
+        last = self._last
+        patience = self.config.lost_after_s
+        if last is not None and last.speed_mps < self.config.still_speed_mps:
+            patience = max(patience, self.config.still_lost_after_s)
+        lost = last is None or stamp_s - last.stamp_s > patience
+        self._state = LockState.LOST if lost else LockState.COASTING  # rule 5 or 4
+
+    def _extrapolated(self, stamp_s: float) -> Track | None:
+        """The last measured target state extrapolated to ``stamp_s`` (velocity decaying), flagged coasting."""
+        last = self._last
+        if last is None:
+            return None
+        dt = max(0.0, stamp_s - last.stamp_s)
+        tau = self.config.coast_velocity_time_s
+        decay = math.exp(-dt / tau)
+        travel = tau * (1.0 - decay)
+        return replace(
+            last,
+            stamp_s=stamp_s,
+            x_m=last.x_m + last.vx_mps * travel,
+            y_m=last.y_m + last.vy_mps * travel,
+            vx_mps=last.vx_mps * decay,
+            vy_mps=last.vy_mps * decay,
+            coasting=True,
+        )
+
+    def _successor(self, tracks: Sequence[Track], stamp_s: float, predicted: Track | None, loss: _Loss) -> Track | None:
+        """The track that takes over from the lost target by rule 3, if any."""
+        cfg = self.config
+        last = self._last
+        if predicted is None or last is None:
+            return None
+        elapsed = max(0.0, stamp_s - last.stamp_s)
+        radius = min(cfg.reacquire_max_radius_m, cfg.reacquire_radius_m + cfg.reacquire_speed_mps * elapsed)
+        candidates: list[tuple[float, Track]] = []
+        for t in tracks:
+            if t.track_id in loss.known_ids or t.coasting:  # 3a, 3b
+                continue
+            d = math.hypot(t.x_m - predicted.x_m, t.y_m - predicted.y_m)
+            dv = math.hypot(t.vx_mps - predicted.vx_mps, t.vy_mps - predicted.vy_mps)
+            if any(math.hypot(t.x_m - x, t.y_m - y) < d for x, y in loss.standing_xy_m):  # 3e
+                continue
+            if d <= radius and dv <= cfg.reacquire_max_speed_change_mps:  # 3c, 3d
+                candidates.append((d, t))
+        if not candidates:
+            return None
+        candidates.sort(key=lambda c: c[0])
+        if len(candidates) > 1 and candidates[1][0] < cfg.reacquire_ambiguity_ratio * max(candidates[0][0], 0.1):
+            return None  # 3f
+        return candidates[0][1]
+
+    # Rules 6 to 9
 
     def _check_identity(self, by_id: dict[int, Track], stamp_s: float) -> None:
         """Watch tracks that come near the target; move the lock when the tracker swapped identities."""
@@ -210,20 +376,7 @@ class TargetLock:
             self._history.append(target)
         while self._history and stamp_s - self._history[0].stamp_s > cfg.identity_lookback_s + cfg.identity_check_s[1]:
             self._history.popleft()
-        here = self._estimate
-        watched = {w.track_id for w in self._watches}
-        if here is not None:
-            for t in by_id.values():
-                if t.track_id == self._target_id or t.track_id in watched or t.coasting:
-                    continue
-                if math.hypot(t.x_m - here.x_m, t.y_m - here.y_m) > cfg.identity_watch_radius_m:
-                    continue
-                ref = self._state_before(stamp_s - cfg.identity_lookback_s)
-                if ref is not None and ref.speed_mps >= cfg.identity_min_speed_mps:
-                    newborn = t.track_id not in self._known_ids
-                    standing = self._standing_other(t)
-                    if newborn or standing:
-                        self._watches.append(_Watch(t.track_id, ref, stamp_s, newborn, (t.x_m, t.y_m)))
+        self._watch_newcomers(by_id, stamp_s)
         self._watches = [
             w for w in self._watches if stamp_s - w.since_s <= cfg.identity_check_s[1] and w.track_id in by_id
         ]
@@ -246,45 +399,64 @@ class TargetLock:
                 self._follow(other)
                 return
 
-    def _swapped(
-        self, target: Track, other: Track, watch: _Watch, stamp_s: float, vanished: Sequence[tuple[float, float]]
-    ) -> bool:
-        """Whether ``other`` now moves as the target did and the target's track has stopped.
+    def _watch_newcomers(self, by_id: dict[int, Track], stamp_s: float) -> None:
+        """Rule 6: start watching newborn or standing tracks near the target while it walked."""
+        cfg = self.config
+        here = self._estimate
+        if here is None:
+            return
+        watched = {w.track_id for w in self._watches}
+        newcomers = [
+            t
+            for t in by_id.values()
+            if t.track_id != self._target_id
+            and t.track_id not in watched
+            and not t.coasting
+            and not math.hypot(t.x_m - here.x_m, t.y_m - here.y_m) > cfg.identity_watch_radius_m
+            and (t.track_id not in self._known_ids or self._standing(t))
+        ]
+        if not newcomers:
+            return
+        reference = self._state_before(stamp_s - cfg.identity_lookback_s)
+        if reference is None or not reference.speed_mps >= cfg.identity_min_speed_mps:
+            return
+        for t in newcomers:
+            newborn = t.track_id not in self._known_ids
+            self._watches.append(_Watch(t.track_id, reference, stamp_s, newborn, (t.x_m, t.y_m)))
 
-        ``other`` must be nearer than the target's track to the constant-velocity prediction
-        from the reference state (within ``identity_watch_radius_m``), with a velocity within
-        ``identity_speed_change_mps`` of the reference (for a newborn, plus two standard
-        deviations of its own velocity estimate), while the target's track has lost that velocity.
-        A newborn ``other`` must take the target's motion while the target's track lost it by
-        ``identity_stop_change_mps``; an ``other`` who stood there must in addition have left
-        the target's track standing where they stood (the positions swapped).
+    def _state_before(self, stamp_s: float) -> Track | None:
+        """The target's measured state nearest to ``stamp_s`` in the recent history (``None`` if empty)."""
+        if not self._history:
+            return None
+        return min(self._history, key=lambda t: abs(t.stamp_s - stamp_s))
 
-        A newborn ``other`` nearer the prediction (and no farther from the reference position
-        than the target could have walked, plus ``identity_watch_radius_m``) also takes over,
-        whatever its velocity (the target may have stopped right then, at a seat), when the
-        target's track, which was elsewhere at the reference time, now stands within
-        ``identity_swap_radius_m`` of where a standing person stood whose own track has since
-        vanished or coasts (``vanished``): the target's track took that person's legs, the
-        classic swap at a bystander hidden behind the target.
+    def _swapped(self, target: Track, other: Track, watch: _Watch, stamp_s: float, vanished: Sequence[_XY]) -> bool:
+        """Whether rule 7 or rule 8 holds for the watched track ``other`` against the target's track ``target``.
+
+        ``vanished``: where standing people stood whose tracks now coast or are gone.
         """
         cfg, ref = self.config, watch.reference
         dt = stamp_s - ref.stamp_s
-        px, py = ref.x_m + ref.vx_mps * dt, ref.y_m + ref.vy_mps * dt
+        px, py = ref.x_m + ref.vx_mps * dt, ref.y_m + ref.vy_mps * dt  # the reference's constant-velocity prediction
         d_other = math.hypot(other.x_m - px, other.y_m - py)
         d_target = math.hypot(target.x_m - px, target.y_m - py)
+        if not d_other < d_target:
+            return False
+        # Rule 8: the target's track stands where a hidden bystander stood.
         reach = ref.speed_mps * dt + cfg.identity_watch_radius_m  # how far the target can have got
-        if watch.newborn and d_other < d_target and math.hypot(other.x_m - ref.x_m, other.y_m - ref.y_m) <= reach:
+        if watch.newborn and math.hypot(other.x_m - ref.x_m, other.y_m - ref.y_m) <= reach:
             r = cfg.identity_swap_radius_m
             if target.speed_mps < cfg.still_speed_mps and any(
                 math.hypot(target.x_m - x, target.y_m - y) <= r < math.hypot(ref.x_m - x, ref.y_m - y)
                 for x, y in vanished
             ):
                 return True
+        # Rule 7: the other moves on as the target did, the target's track lost that velocity.
         dv_other = math.hypot(other.vx_mps - ref.vx_mps, other.vy_mps - ref.vy_mps)
         dv_target = math.hypot(target.vx_mps - ref.vx_mps, target.vy_mps - ref.vy_mps)
         # a newborn's velocity is still uncertain: allow for two standard deviations of it
         sigma = math.sqrt(max(0.0, float(other.covariance[2, 2] + other.covariance[3, 3]))) if watch.newborn else 0.0
-        if not (dv_other <= cfg.identity_speed_change_mps + 2.0 * sigma and d_other < d_target):
+        if not dv_other <= cfg.identity_speed_change_mps + 2.0 * sigma:
             return False
         if dv_target <= cfg.identity_speed_change_mps or d_other > cfg.identity_watch_radius_m:
             return False
@@ -292,115 +464,3 @@ class TargetLock:
             return dv_target >= cfg.identity_stop_change_mps
         sx, sy = watch.other_xy_m
         return math.hypot(target.x_m - sx, target.y_m - sy) <= cfg.identity_swap_radius_m
-
-    def _state_before(self, stamp_s: float) -> Track | None:
-        """The target's measured state nearest to ``stamp_s`` in the recent history (None if empty)."""
-        if not self._history:
-            return None
-        return min(self._history, key=lambda t: abs(t.stamp_s - stamp_s))
-
-    def _keep(self, current: Track | None, tracks: Sequence[Track], stamp_s: float) -> None:
-        if current is not None and not current.coasting:
-            self._follow(current)
-            return
-        if self._known_at_loss is None:
-            self._known_at_loss = set(self._known_ids)
-            self._others_at_loss = [(t.x_m, t.y_m) for t in tracks if self._standing_other(t)]
-        predicted = current if current is not None else self._predicted(stamp_s)
-        candidate = self._reacquire(tracks, stamp_s, predicted)
-        if candidate is not None:
-            self._handovers += 1
-            self._follow(candidate)
-            return
-        self._estimate = predicted
-        last = self._last
-        patience = self.config.lost_after_s
-        if last is not None and last.speed_mps < self.config.still_speed_mps:
-            patience = max(patience, self.config.still_lost_after_s)
-        lost = last is None or stamp_s - last.stamp_s > patience
-        self._state = LockState.LOST if lost else LockState.COASTING
-
-    def _standing_other(self, track: Track) -> bool:
-        """Whether ``track`` is someone else, measured now, tracked for ``settled_after_s`` and standing.
-
-        A newborn track's velocity is its prior (zero), not a measurement: it does not count.
-        """
-        if track.track_id == self._target_id or track.coasting:
-            return False
-        first = self._first_seen_s.get(track.track_id, track.stamp_s)
-        settled = track.stamp_s - first >= self.config.settled_after_s
-        return bool(settled and track.speed_mps < self.config.still_speed_mps)
-
-    def _follow(self, track: Track) -> None:
-        self._target_id = track.track_id
-        self._estimate = track
-        if track.coasting:
-            self._state = LockState.COASTING
-        else:
-            self._state = LockState.LOCKED
-            self._last = track
-            self._known_at_loss = None
-
-    def _acquire(self, tracks: Sequence[Track], robot_pose: Pose2D | None) -> Track | None:
-        cfg = self.config
-        if self._requested_id is not None:
-            return next((t for t in tracks if t.track_id == self._requested_id), None)
-        to_robot = robot_pose.inverse() if robot_pose is not None else Pose2D(0.0, 0.0, 0.0)
-        best: Track | None = None
-        best_d = math.inf
-        for t in tracks:
-            if t.coasting:
-                continue
-            local = to_robot.compose(Pose2D(t.x_m, t.y_m))
-            d = math.hypot(local.x_m, local.y_m)
-            if local.x_m <= 0.0 or d > cfg.acquire_max_distance_m:
-                continue
-            if abs(math.atan2(local.y_m, local.x_m)) > cfg.acquire_half_angle_rad:
-                continue
-            if d < best_d:
-                best, best_d = t, d
-        return best
-
-    def _predicted(self, stamp_s: float) -> Track | None:
-        """The last measured target state extrapolated to ``stamp_s`` (velocity decaying)."""
-        last = self._last
-        if last is None:
-            return None
-        dt = max(0.0, stamp_s - last.stamp_s)
-        tau = self.config.coast_velocity_time_s
-        decay = math.exp(-dt / tau)
-        travel = tau * (1.0 - decay)
-        return replace(
-            last,
-            stamp_s=stamp_s,
-            x_m=last.x_m + last.vx_mps * travel,
-            y_m=last.y_m + last.vy_mps * travel,
-            vx_mps=last.vx_mps * decay,
-            vy_mps=last.vy_mps * decay,
-            coasting=True,
-        )
-
-    def _reacquire(self, tracks: Sequence[Track], stamp_s: float, predicted: Track | None) -> Track | None:
-        cfg = self.config
-        last = self._last
-        if predicted is None or last is None:
-            return None
-        excluded = self._known_at_loss if self._known_at_loss is not None else self._known_ids
-        elapsed = max(0.0, stamp_s - last.stamp_s)
-        radius = min(cfg.reacquire_max_radius_m, cfg.reacquire_radius_m + cfg.reacquire_speed_mps * elapsed)
-        candidates: list[tuple[float, Track]] = []
-        for t in tracks:
-            if t.track_id in excluded or t.coasting:
-                continue
-            d = math.hypot(t.x_m - predicted.x_m, t.y_m - predicted.y_m)
-            dv = math.hypot(t.vx_mps - predicted.vx_mps, t.vy_mps - predicted.vy_mps)
-            if any(math.hypot(t.x_m - x, t.y_m - y) < d for x, y in self._others_at_loss):
-                continue  # where someone else stood: that person's track born again
-            if d <= radius and dv <= cfg.reacquire_max_speed_change_mps:
-                candidates.append((d, t))
-        if not candidates:
-            return None
-        candidates.sort(key=lambda c: c[0])
-        if len(candidates) > 1 and candidates[1][0] < cfg.reacquire_ambiguity_ratio * max(candidates[0][0], 0.1):
-            return None
-        return candidates[0][1]

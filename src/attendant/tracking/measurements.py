@@ -21,6 +21,7 @@ import numpy as np
 
 from attendant.perception.detector import greedy_pairs, unpaired
 from attendant.types import Detection, DetectionKind, FloatArray, Pose2D, wrap_angles
+from attendant.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -51,12 +52,9 @@ class MeasurementConfig:
     weak_person_score: float = 0.6
 
     def __post_init__(self) -> None:
-        for name in ("person_position_std_m", "single_leg_position_std_m", "leg_pair_max_distance_m"):
-            value = getattr(self, name)
-            if not (value > 0.0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be positive and finite, got {value}")
-        if not (self.default_yaw_std_rad > 0.0 and math.isfinite(self.default_yaw_std_rad)):
-            raise ValueError(f"default_yaw_std_rad must be positive, got {self.default_yaw_std_rad}")
+        require_positive(
+            self, "person_position_std_m", "single_leg_position_std_m", "leg_pair_max_distance_m", "default_yaw_std_rad"
+        )
         if not (0.0 <= self.min_score <= 1.0):
             raise ValueError(f"min_score must lie in [0, 1], got {self.min_score}")
         if not (0.0 <= self.weak_person_score <= 1.0):

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from attendant.types import FloatArray, wrap_angles
+from attendant.validation import require_positive
 
 STATE_DIM = 5
 """Number of states: ``x_m, y_m, vx_mps, vy_mps, yaw_rad``."""
@@ -57,10 +58,7 @@ class MotionConfig:
     coast_velocity_time_s: float = 1.5
 
     def __post_init__(self) -> None:
-        for name in ("accel_std_mps2", "yaw_rate_std_radps"):
-            value = getattr(self, name)
-            if not (value > 0.0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be positive and finite, got {value}")
+        require_positive(self, "accel_std_mps2", "yaw_rate_std_radps")
         for name in ("yaw_follow_time_s", "coast_velocity_time_s"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be positive (inf allowed), got {getattr(self, name)}")

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from attendant.types import FloatArray, Pose2D
+from attendant.validation import require_positive
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
 
@@ -108,10 +109,7 @@ class OnlineStaticMapConfig:
     neighbourhood_cells: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("resolution_m", "size_m", "decay_time_s", "static_hits"):
-            value = getattr(self, name)
-            if not (value > 0.0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be positive and finite, got {value}")
+        require_positive(self, "resolution_m", "size_m", "decay_time_s", "static_hits")
         if self.neighbourhood_cells < 0:
             raise ValueError("neighbourhood_cells must be >= 0")
 

@@ -114,7 +114,8 @@ class PersonSpec:
     """One person in the scene: where they start and what they do.
 
     ``speed_mps`` and ``body_scale`` of None are drawn per person from the episode's
-    seeded generator (speed in 0.8-1.4 m/s).
+    seeded generator (speed in 0.8-1.4 m/s). ``aware``: they notice the robot and keep
+    their distance from it and from the others while walking (default: robot-blind).
     """
 
     person_id: str
@@ -123,6 +124,7 @@ class PersonSpec:
     speed_mps: float | None = None
     body_scale: float | None = None
     pedestrian: PedestrianTrack | None = None
+    aware: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,6 +200,13 @@ class _Fields:
         if value == math.inf or (isinstance(value, str) and value.strip().lower() in FOREVER):
             return math.inf
         return self.number(key, DURATION_S)
+
+    def flag(self, key: str, default: bool) -> bool:
+        """The boolean at ``key`` (``default`` if absent); YAML's ``true`` / ``false`` only."""
+        value = self.doc.get(key, default)
+        if not isinstance(value, bool):
+            raise self.fail(key, f"expected true or false, got {quote(value)}")
+        return value
 
     def text(self, key: str, default: str | None = None) -> str:
         if key not in self.doc:
@@ -292,7 +301,7 @@ def _action(path: Path, doc: Any, name: str) -> Action:
 
 def _person(path: Path, doc: Any, name: str, default_id: str) -> PersonSpec:
     f = _Fields(path, doc, name)
-    f.check_keys({"id", "start", "script", "speed_mps", "body_scale", "pedestrian"})
+    f.check_keys({"id", "start", "script", "speed_mps", "body_scale", "pedestrian", "aware"})
     script = tuple(_action(path, a, f"{name}.script[{i}]") for i, a in enumerate(f.items("script", MAX_STEPS)))
     pedestrian = None
     if f.has("pedestrian"):
@@ -309,7 +318,8 @@ def _person(path: Path, doc: Any, name: str, default_id: str) -> PersonSpec:
     start = f.pose("start") if f.has("start") else Pose2D(0.0, 0.0, 0.0)
     speed = f.number("speed_mps", SPEED_MPS) if f.has("speed_mps") else None
     scale = f.number("body_scale", BODY_SCALE) if f.has("body_scale") else None
-    return PersonSpec(f.text("id", default_id), start, script, speed, scale, pedestrian)
+    aware = f.flag("aware", False)
+    return PersonSpec(f.text("id", default_id), start, script, speed, scale, pedestrian, aware)
 
 
 def _seat(path: Path, doc: Any, name: str) -> Seat:

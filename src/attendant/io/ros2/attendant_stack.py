@@ -2,7 +2,7 @@
 
 ``Attendant.step`` publishes what a ROS 2 node needs except the pose estimate; this
 adapter runs ``Attendant.cycle`` instead, adds the estimate to the
-:class:`~attendant.io.ros2.stack.StackOutput`, and is
+:class:`~attendant.system.output.StackOutput`, and is
 :class:`~attendant.io.ros2.stack.Localizing`: an initial pose restarts the Monte Carlo
 localiser around it (``MonteCarloLocalizer.initialize``), as ``/initialpose`` does for
 ``amcl``. The node wraps any ``Attendant`` a stack factory returns (:func:`node_stack`).
@@ -13,8 +13,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from attendant.io.ros2.stack import Stack, StackOutput
+from attendant.io.ros2.stack import Stack
+from attendant.system.output import StackOutput
 from attendant.system.pipeline import Attendant
+from attendant.system.stages import MclLocaliser
 from attendant.types import FloatArray, LaserScan, Odometry, Pose2D
 
 
@@ -26,32 +28,31 @@ class AttendantStack:
 
     def step(self, scans: Sequence[LaserScan], odometry: Odometry, stamp_s: float) -> StackOutput:
         """One ``Attendant.cycle``; its outputs plus the robot's pose estimate (map frame)."""
-        r = self.attendant.cycle(scans, odometry, stamp_s)
-        return StackOutput(r.cmd, r.tracks, r.state, r.goal, "map", r.robot_pose)
+        return self.attendant.cycle(scans, odometry, stamp_s).to_stack_output()
 
     def relocalize(self, pose: Pose2D, std_xy_m: float | None, std_yaw_rad: float | None) -> None:
         """Spread the localiser's particles around ``pose`` (spreads in m and rad; None: its defaults).
 
         Raises:
-            ValueError: the attendant has no localiser (it dead-reckons from a configured start),
-                or the pose or a spread is not finite and non-negative.
+            ValueError: the attendant does not run Monte Carlo localisation (it dead-reckons
+                from a configured start), or the pose or a spread is not finite and non-negative.
         """
-        localizer = self.attendant.localizer
-        if localizer is None:
+        localiser = self.attendant.localiser
+        if not isinstance(localiser, MclLocaliser):
             raise ValueError("this attendant does not localise (localize: false); it cannot take an initial pose")
         if not all(math.isfinite(v) for v in (pose.x_m, pose.y_m, pose.yaw_rad)):
             raise ValueError(f"initial pose is not finite: {pose}")
         for name, value in (("std_xy_m", std_xy_m), ("std_yaw_rad", std_yaw_rad)):
             if value is not None and not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"initial pose {name} must be finite and >= 0, got {value}")
-        localizer.initialize(pose, std_xy_m, std_yaw_rad)
+        localiser.mcl.initialize(pose, std_xy_m, std_yaw_rad)
 
     def pose_covariance(self) -> FloatArray | None:
-        """``(3, 3)`` covariance of the particles over ``[x_m, y_m, yaw_rad]`` (None without a localiser)."""
-        localizer = self.attendant.localizer
-        if localizer is None or localizer.num_particles == 0:
+        """``(3, 3)`` covariance of the particles over ``[x_m, y_m, yaw_rad]`` (None without Monte Carlo localisation)."""
+        localiser = self.attendant.localiser
+        if not isinstance(localiser, MclLocaliser) or localiser.mcl.num_particles == 0:
             return None
-        return localizer.estimate()[1]
+        return localiser.mcl.estimate()[1]
 
 
 def node_stack(stack: Stack) -> Stack:

@@ -174,7 +174,7 @@ class Publisher(Generic[T]):
     """Publishes one message type on one topic; optionally records what it sends."""
 
     def __init__(
-        self, writer: DataWriter, topic: str, ros_type: str, profile: QosProfile, recorder: McapRecorder | None
+        self, writer: DataWriter[T], topic: str, ros_type: str, profile: QosProfile, recorder: McapRecorder | None
     ) -> None:
         self.topic = topic
         self.ros_type = ros_type
@@ -211,7 +211,7 @@ class Subscription:
     ros_type: str
     dds_type: str
     profile: QosProfile
-    reader: DataReader
+    reader: DataReader[Any]
     condition: ReadCondition
     callback: Callable[[Any], None]
     record: bool
@@ -389,7 +389,7 @@ class Node:
 
     def _check_qos(self) -> None:
         for sub in self._subscriptions:
-            status = sub.reader.get_requested_incompatible_qos_status()
+            status = sub.reader.get_requested_incompatible_qos_status()  # type: ignore[no-untyped-call]  # untyped in Cyclone DDS
             if status.total_count > sub.incompatible_qos:
                 sub.incompatible_qos = status.total_count
                 self._throttle.warning(

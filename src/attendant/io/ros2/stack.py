@@ -7,44 +7,36 @@ command line as ``module:callable`` (default :data:`DEFAULT_STACK`, the closed-l
 pipeline of :mod:`attendant.system`). A stack that localises itself may also be
 :class:`Localizing`: the node then hands it the initial pose (``--initial-pose``,
 ``/initialpose``) and publishes its pose estimate and the ``map`` -> ``odom`` transform.
+What a stack returns, :class:`~attendant.system.output.StackOutput`, is defined with the
+pipeline that produces it and importable from here too.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol, runtime_checkable
+from typing import Protocol, cast, runtime_checkable
 
 from attendant.errors import AttendantError
-from attendant.types import FloatArray, HumanState, LaserScan, Odometry, Pose2D, Track, Twist2D
+from attendant.system.output import StackOutput
+from attendant.types import FloatArray, LaserScan, Odometry, Pose2D, Twist2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
 
+__all__ = [
+    "DEFAULT_STACK",
+    "Localizing",
+    "Stack",
+    "StackFactory",
+    "StackOutput",
+    "StopStack",
+    "load_stack_factory",
+    "stop_stack",
+]
+
 DEFAULT_STACK = "attendant.system:build_stack"
 """The factory ``attendant ros2 run`` and ``attendant replay`` use unless told otherwise."""
-
-
-@dataclass(frozen=True, eq=False)
-class StackOutput:
-    """What a stack decides at one frame.
-
-    Attributes:
-        cmd: velocity command for the base, in the base frame.
-        tracks: the tracked people, in ``frame_id``.
-        target_state: the target's recognised state (None before the target is known).
-        goal: the pose the robot is heading for, in ``frame_id`` (None: holding).
-        frame_id: frame of ``tracks`` and ``goal`` (``map`` once localised).
-        robot_pose: the robot's pose estimate in ``frame_id`` (None: not localised).
-    """
-
-    cmd: Twist2D
-    tracks: tuple[Track, ...] = ()
-    target_state: HumanState | None = None
-    goal: Pose2D | None = None
-    frame_id: str = "map"
-    robot_pose: Pose2D | None = None
 
 
 class Stack(Protocol):
@@ -116,7 +108,7 @@ def load_stack_factory(spec: str) -> StackFactory:
         module = importlib.import_module(module_name)
     except ImportError as exc:
         raise AttendantError(f"stack {spec!r}: cannot import {module_name} ({exc})") from exc
-    factory = getattr(module, attr, None)
+    factory: object = getattr(module, attr, None)
     if not callable(factory):
         raise AttendantError(f"stack {spec!r}: {module_name} has no callable {attr!r}")
-    return factory
+    return cast("StackFactory", factory)  # a callable by that name: its signature is the caller's word

@@ -1,0 +1,98 @@
+"""What the ROS 2 commands share: Cyclone DDS check, logging, signals, graph options, node settings."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+from attendant.errors import AttendantError
+
+STACK_HELP = "stack factory as module:callable (default attendant.system:build_stack)"
+
+
+def setup_logging() -> None:
+    root = logging.getLogger()
+    if not root.handlers:
+        logging.basicConfig(
+            level=logging.INFO, stream=sys.stderr, format="attendant %(name)s: %(levelname)s: %(message)s"
+        )
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def stop_on_signals() -> None:
+    """SIGINT and SIGTERM stop a node as Ctrl-C does.
+
+    Also when it was started in the background of a script, where SIGINT is ignored, and
+    by ``ros2 launch``, ``docker stop`` or systemd (SIGTERM): the node then stops the robot
+    and prints its summary.
+    """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _interrupt)
+
+
+def require_cyclonedds() -> None:
+    try:
+        import cyclonedds  # noqa: F401
+    except ImportError as exc:
+        raise AttendantError(f"ROS 2 commands need Cyclone DDS: pip install 'attendant[ros2]' ({exc})") from None
+
+
+def _default_domain_id() -> int:
+    value = os.environ.get("ROS_DOMAIN_ID", "0")
+    try:
+        return int(value)
+    except ValueError:
+        raise AttendantError(f"ROS_DOMAIN_ID must be an integer, got {value!r}") from None
+
+
+def add_graph_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--domain-id", type=int, default=None, help="DDS domain (default: $ROS_DOMAIN_ID, else 0); 0-232"
+    )
+    parser.add_argument(
+        "--remap",
+        action="append",
+        default=[],
+        metavar="FROM:=TO",
+        help="rename a topic (repeatable), e.g. odom:=base/odom",
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        metavar="BAG",
+        help="record what the node sends and receives into the rosbag2 folder BAG (MCAP; BAG.mcap: the folder BAG)",
+    )
+
+
+def node_config(name: str, args: argparse.Namespace) -> Any:
+    from attendant.io.ros2.names import parse_remaps
+    from attendant.io.ros2.node import NodeConfig
+
+    try:
+        remaps = tuple(parse_remaps(args.remap).items())
+        domain = args.domain_id if args.domain_id is not None else _default_domain_id()
+        return NodeConfig(name=name, domain_id=domain, remaps=remaps)
+    except ValueError as exc:
+        raise AttendantError(str(exc)) from None
+
+
+def open_recorder(path: Path | None) -> Any:
+    if path is None:
+        return None
+    from attendant.io.recording import McapRecorder
+
+    return McapRecorder.open(path)
+
+
+def load_scenario(name: str) -> Any:
+    from attendant.world.scenario import load_scenario, resolve_scenario
+
+    return load_scenario(resolve_scenario(name))

@@ -1,0 +1,1 @@
+"""Behaviour evaluation: the waiting position solved over a scenario, the follow rule against an ideal robot, timing."""

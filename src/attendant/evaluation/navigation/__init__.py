@@ -1,0 +1,1 @@
+"""Navigation evaluation: localisation runs and the planner benchmark against peers."""

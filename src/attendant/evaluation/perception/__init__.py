@@ -1,0 +1,1 @@
+"""Leg-detector datasets (labelled clusters), training, detection and orientation scores, timing."""

@@ -1,0 +1,1 @@
+"""Recognition datasets: simulated sit and pass-by scenes, episodes and windows."""

@@ -1,0 +1,1 @@
+"""The simulator benchmark against a peer simulator."""

@@ -1,0 +1,1 @@
+"""Tracking datasets (simulated and recorded), CLEAR-MOT scores and the tracker benchmarks."""

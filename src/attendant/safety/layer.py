@@ -1,0 +1,227 @@
+"""The safety layer every command passes, whatever the planner, the pursuit or the controller decided.
+
+For the command ``u`` (base frame) of one frame, in order:
+
+1. Yielding (:mod:`attendant.safety.yielding`): a person on a collision course with the
+   robot, or a target who stopped with the robot on the line they walked along, replaces
+   ``u`` by the escape velocity (or zero when there is no way out).
+2. Otherwise retreat (:func:`~attendant.safety.separation.retreat_velocity`): a person closer
+   than their separation ``d_min``, or about to be within ``retreat_lookahead_s``, replaces
+   ``u`` by a velocity straight away from them; for ``make_room_s`` after the target rose
+   from a seat, ``d_min`` for them is ``hold_m``.
+3. Closing speed (:func:`~attendant.safety.separation.limit_closing_speed`): towards each
+   person at distance ``d`` the speed is at most
+   ``sqrt(2 a_robot max(0, d - d_min + s_h^2 / (2 a_human)))``.
+4. Obstacles (:func:`~attendant.safety.separation.limit_speed_to_points`): towards each scan
+   point and each blocked map or seat cell within ``obstacle_window_m``, at distance ``d``,
+   the speed is at most ``sqrt(2 a_robot max(0, d - r_robot - obstacle_gap_m))``. The legs
+   of people seen walking are left to the separation rule (a walker moves on); a standing
+   or seated person's legs, and whatever is where an unseen (coasting) track is only
+   guessed to be, stay obstacles.
+
+Positions in metres (map frame), velocities in m/s, times in s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from attendant.safety.scan_points import ScanPoints
+from attendant.safety.separation import (
+    SeatedTimer,
+    SeparationConfig,
+    limit_closing_speed,
+    limit_speed_to_points,
+    retreat_velocity,
+)
+from attendant.safety.yielding import Yield, YieldConfig, stand_aside, yield_velocity
+from attendant.types import FloatArray, HumanState, Pose2D, Track, Twist2D
+from attendant.world.furniture import Seat
+from attendant.world.grid import OccupancyGrid
+
+
+@dataclass(frozen=True, eq=False)
+class SafetyScene:
+    """What the safety layer looks at in one frame (map frame).
+
+    Attributes:
+        stamp_s: the frame's time (s).
+        pose: the robot's pose.
+        target: the target's track (or the lock's extrapolation of it).
+        tracks: the confirmed tracks (the target's among them while the tracker has it).
+        target_id: the lock's target track id (None before acquisition).
+        state: the target's recognised state.
+        rose_at_s: when the target was last seen rising from a seat (s; -inf: never).
+        points: this frame's scan end points.
+    """
+
+    stamp_s: float
+    pose: Pose2D
+    target: Track
+    tracks: tuple[Track, ...]
+    target_id: int | None
+    state: HumanState
+    rose_at_s: float
+    points: ScanPoints
+
+
+@dataclass(frozen=True)
+class Guarded:
+    """A command after the safety layer.
+
+    Attributes:
+        cmd: the command to send (base frame).
+        reason: why it differs from the one given, or the given reason ("" for none).
+        seated: whether the target counts as seated for the separation rule
+            (:class:`~attendant.safety.separation.SeatedTimer`).
+    """
+
+    cmd: Twist2D
+    reason: str
+    seated: bool
+
+
+class SafetyLayer:
+    """The default safety filter (see the module docstring).
+
+    Args:
+        nav_grid: the map with the seats' footprints blocked (map frame).
+        seats: the registered seats (a target stopping near one is about to sit).
+        separation: speed and separation parameters.
+        yielding: when and how the robot gets out of a person's way.
+        robot_radius_m: the robot's footprint radius (m).
+        make_room_s: how long after the target rose from a seat it is kept at ``hold_m`` (s).
+    """
+
+    def __init__(
+        self,
+        nav_grid: OccupancyGrid,
+        seats: Sequence[Seat],
+        separation: SeparationConfig,
+        yielding: YieldConfig,
+        robot_radius_m: float,
+        make_room_s: float,
+    ) -> None:
+        self.nav_grid = nav_grid
+        self.seats = tuple(seats)
+        self.separation = separation
+        self.yielding = yielding
+        self.robot_radius_m = robot_radius_m
+        self.make_room_s = make_room_s
+        iy, ix = np.nonzero(nav_grid.blocked)
+        self._blocked_xy = nav_grid.cell_to_world(np.stack([ix, iy], axis=1)).reshape(-1, 2)
+        self._blocked_tree = cKDTree(self._blocked_xy) if self._blocked_xy.shape[0] else None
+        self._seated = SeatedTimer(separation)
+        self._yield_sides: dict[int, tuple[float, float, float]] = {}  # track -> (direction stepped off, when)
+        self._walked_dir: FloatArray | None = None  # the target's last walking direction (unit, map frame)
+        self._stopped_since_s: float | None = None  # when the target last stopped
+
+    def filter(self, cmd: Twist2D, reason: str, scene: SafetyScene) -> Guarded:
+        """``cmd`` (base frame, given for ``reason``) made safe for ``scene``."""
+        sep = self.separation
+        pose, target, now = scene.pose, scene.target, scene.stamp_s
+        nearby = [t for t in scene.tracks if t.track_id != target.track_id] + [target]
+        settled = self._seated.update(now, target.speed_mps, scene.state is HumanState.SITTING)
+        seated = frozenset({target.track_id}) if settled else frozenset()
+        c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        escape = self._yield(scene, nearby, seated)
+        if not escape.active and not seated:
+            escape = self._aside(scene)
+        if escape.active:
+            # someone walks into the robot's place: step aside (or stop if there is no way out)
+            cmd = Twist2D(c * escape.vx_mps + s * escape.vy_mps, -s * escape.vx_mps + c * escape.vy_mps, cmd.wz_radps)
+            reason = escape.reason
+        else:
+            rx, ry = retreat_velocity(pose, nearby, sep, seated)
+            if now - scene.rose_at_s <= self.make_room_s:
+                # the target is rising: make room at once, back to the hold distance
+                qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
+                rx, ry = (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
+            if rx or ry:
+                cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
+                reason = "backing off from a person"
+        hold = frozenset() if scene.state is HumanState.SITTING else frozenset({target.track_id})
+        twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated, hold)
+        # whatever the plan, the tracking error or the retreat: never into a wall or a chair
+        # (registered seats count too: a seat board between the two scan heights is invisible)
+        walking = [t for t in nearby if t.speed_mps >= sep.still_speed_mps and not t.coasting]
+        people_xy = np.array([[t.x_m, t.y_m] for t in walking]).reshape(-1, 2)
+        near = np.vstack([scene.points.away_from(people_xy), self._blocked_cells_near(pose)])
+        twist, walled = limit_speed_to_points(
+            twist, pose, near, self.robot_radius_m + sep.obstacle_gap_m, sep.robot_brake_mps2
+        )
+        if walled and not reason:
+            reason = "slowed for an obstacle"
+        if not reason and slowed:
+            reason = "slowed for a person"
+        return Guarded(twist, reason, settled)
+
+    def _yield(self, scene: SafetyScene, people: Sequence[Track], seated: frozenset[int]) -> Yield:
+        """The escape from a person walking into the robot's place (:mod:`attendant.safety.yielding`).
+
+        Every track counts (one coasting through a stride's occlusion too), a target recognised
+        as sitting does not (one lowering onto a seat is not walking at the robot; a rise is
+        seen by :mod:`attendant.system.rising`).
+        """
+        target_id = scene.target_id
+        sitting = scene.state is HumanState.SITTING and target_id is not None
+        seen = [t for t in people if t.track_id not in seated and not (sitting and t.track_id == target_id)]
+        xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
+        v = np.array([[t.vx_mps, t.vy_mps] for t in seen]).reshape(-1, 2)
+        now = scene.stamp_s
+        memory = self.yielding.side_memory_s
+        self._yield_sides = {k: m for k, m in self._yield_sides.items() if now - m[2] <= memory}
+        none = (0.0, 0.0, now)
+        preferred = np.array([self._yield_sides.get(t.track_id, none)[:2] for t in seen]).reshape(-1, 2)
+        robot = np.array([scene.pose.x_m, scene.pose.y_m])
+        escape = yield_velocity(robot, xy, v, self.nav_grid.clearance_m, self.yielding, preferred)
+        if escape.active and (escape.away_x or escape.away_y):
+            self._yield_sides[seen[escape.person].track_id] = (escape.away_x, escape.away_y, now)
+        return escape
+
+    def _aside(self, scene: SafetyScene) -> Yield:
+        """Stand off a stopped target's line of walking (:func:`~attendant.safety.yielding.stand_aside`)."""
+        target, now = scene.target, scene.stamp_s
+        speed, cfg = target.speed_mps, self.yielding
+        if not math.isfinite(speed):
+            return Yield()
+        if speed >= cfg.walking_mps:
+            self._walked_dir = np.array([target.vx_mps, target.vy_mps]) / speed
+        if speed >= cfg.stopped_mps:
+            self._stopped_since_s = None
+            return Yield()
+        if self._stopped_since_s is None:
+            self._stopped_since_s = now
+        stopped_for = now - self._stopped_since_s
+        if not cfg.aside_after_s <= stopped_for <= cfg.aside_window_s:
+            return Yield()
+        walked = self._walked_dir
+        if walked is None or scene.state is HumanState.SITTING or self._near_seat(target, cfg.aside_seat_m):
+            return Yield()  # a person stopping at a seat is about to sit, not to turn back
+        robot, at = np.array([scene.pose.x_m, scene.pose.y_m]), np.array([target.x_m, target.y_m])
+        aside = stand_aside(robot, at, walked, self.nav_grid.clearance_m, cfg)
+        rel = robot - at
+        lateral = float(walked[0] * rel[1] - walked[1] * rel[0])
+        if aside.active or abs(lateral) > 0.05:
+            # the side of the target's line the robot stands on: the side to step to if they walk back
+            side = np.array([-walked[1], walked[0]]) * (1.0 if lateral >= 0.0 else -1.0)
+            self._yield_sides[target.track_id] = (float(side[0]), float(side[1]), now)
+        return aside
+
+    def _near_seat(self, person: Track, distance_m: float) -> bool:
+        """Whether ``person`` is within ``distance_m`` of a registered seat's front-centre."""
+        return any(seat.distance_to(person.x_m, person.y_m) <= distance_m for seat in self.seats)
+
+    def _blocked_cells_near(self, pose: Pose2D) -> FloatArray:
+        """Centres ``(K, 2)`` of the blocked map and seat cells within ``obstacle_window_m`` of the robot (in x and y)."""
+        if self._blocked_tree is None:
+            return np.zeros((0, 2))
+        r = self.separation.obstacle_window_m
+        idx = self._blocked_tree.query_ball_point([pose.x_m, pose.y_m], r, p=np.inf)
+        return self._blocked_xy[np.asarray(idx, dtype=np.int64)] if idx else np.zeros((0, 2))
