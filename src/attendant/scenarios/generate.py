@@ -10,6 +10,7 @@ and in its ``description`` (:func:`provenance` reads them back).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections import Counter
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from attendant.scenarios.checks import Draft, Invalid, check_draft
@@ -29,8 +31,12 @@ from attendant.world.scenario import PersonSpec, Sit, Stand, StandUp, Walk
 
 MAX_ATTEMPTS = 60
 """Most draws of one seed before the generator gives up and says why."""
-GENERATOR_VERSION = 1
-"""Bumped whenever a family draws differently for the same seed."""
+GENERATOR_VERSION = 2
+"""Bumped whenever a family draws differently for the same seed (2: robot-aware worlds)."""
+AWARE_FRACTION = 0.5
+"""The share of worlds whose people notice the robot (all of them robot-aware, else all robot-blind)."""
+AWARE_STREAM = 0xA3A2E
+"""Mixed into the seed of the robot-aware draw, which is its own stream: the rest of a draw is unchanged by it."""
 PROVENANCE = re.compile(r"\[family (?P<family>\w+), split (?P<split>\w+), seed (?P<seed>\d+)\]")
 """How a description records where it came from: ``[family open_room, split test, seed 20003]``."""
 
@@ -80,10 +86,22 @@ def generate(family_name: str, split: str, seed: int) -> Generated:
         except Invalid as exc:
             reasons[re.sub(r"[-\d.]+", "#", str(exc))] += 1
             continue
-        return Generated(fam.name, split, seed, attempt, draft)
+        return Generated(fam.name, split, seed, attempt, _with_awareness(draft, fam.key, seed))
     common = "; ".join(f"{why} ({n}x)" for why, n in reasons.most_common(3))
     raise ScenarioGenerationError(
         f"family {family_name} cannot satisfy its rules for seed {seed}: {MAX_ATTEMPTS} draws invalid, most often: {common}"
+    )
+
+
+def _with_awareness(draft: Draft, key: int, seed: int) -> Draft:
+    """``draft`` with every person robot-aware in :data:`AWARE_FRACTION` of the seeds (drawn apart)."""
+    if np.random.default_rng([key, seed, AWARE_STREAM]).random() >= AWARE_FRACTION:
+        return draft
+    return dataclasses.replace(
+        draft,
+        target=dataclasses.replace(draft.target, aware=True),
+        others=tuple(dataclasses.replace(p, aware=True) for p in draft.others),
+        summary=f"{draft.summary}; people robot-aware",
     )
 
 
@@ -115,6 +133,8 @@ def _person(spec: PersonSpec) -> dict[str, Any]:
     doc: dict[str, Any] = {"id": spec.person_id, "start": _pose(spec.start)}
     if spec.speed_mps is not None:
         doc["speed_mps"] = spec.speed_mps
+    if spec.aware:
+        doc["aware"] = True
     doc["script"] = [_step(a) for a in spec.script]
     return doc
 
