@@ -11,7 +11,10 @@ import pytest
 import yaml
 from PIL import Image
 
+from attendant.behaviour.waiting_position import WaitingPositionPlanner
 from attendant.cli import main
+from attendant.system.config import AttendantConfig
+from attendant.types import Pose2D
 from attendant.world.grid import OCCUPIED, OccupancyGrid, load_map, save_map
 from attendant.world.scenario import SHIPPED_DIR, load_scenario, shipped_scenarios
 
@@ -40,10 +43,17 @@ def test_waiting_position_on_the_shipped_scenarios(capsys: pytest.CaptureFixture
         assert key in doc
     assert doc["found"] is True
     scenario = load_scenario(path)
-    target = scenario.final_target_pose()
-    assert target is not None
+    hips = scenario.final_target_pose()
+    assert hips is not None
+    # searched around the seated target as the attendant tracks it: between the feet, 0.45 m in front of the hips
+    target = hips.compose(Pose2D(0.45, 0.0, 0.0))
     assert (doc["target_x_m"], doc["target_y_m"]) == pytest.approx((target.x_m, target.y_m), abs=1e-3)
-    assert doc["target_reference"] == "hips on the seat"
+    assert (doc["hips_x_m"], doc["hips_y_m"]) == pytest.approx((hips.x_m, hips.y_m), abs=1e-3)
+    assert (
+        doc["target_reference"].startswith("tracked legs") and "0.45 m in front of the hips" in doc["target_reference"]
+    )
+    assert doc["robot_radius_m"] == AttendantConfig().waiting.robot_radius_m == 0.45
+    assert doc["config"] == "the attendant's defaults (AttendantConfig)"
     x, y = float(doc["x_m"]), float(doc["y_m"])
     assert math.hypot(x - target.x_m, y - target.y_m) == pytest.approx(doc["distance_to_target_m"], abs=1e-3)
     assert 0.45 <= float(doc["distance_to_target_m"]) <= 0.8
@@ -52,6 +62,33 @@ def test_waiting_position_on_the_shipped_scenarios(capsys: pytest.CaptureFixture
         assert float(doc["min_distance_to_others_m"]) >= 1.2
     else:
         assert doc["min_distance_to_others_m"] is None
+
+
+def test_the_command_finds_what_the_attendant_finds_in_the_loop(capsys: pytest.CaptureFixture[str]) -> None:
+    doc = run_json(capsys, ["waiting-position", "scenario2", "--json"])
+    scenario = load_scenario(SHIPPED_DIR / "scenario2.yaml")
+    hips = scenario.final_target_pose()
+    assert hips is not None
+    legs = hips.compose(Pose2D(0.45, 0.0, 0.0))
+    others = [p.start for p in scenario.others]
+    loop = WaitingPositionPlanner(AttendantConfig().waiting).solve(  # the planner the loop is built with
+        scenario.grid, scenario.seats, Pose2D(legs.x_m, legs.y_m, hips.yaw_rad), others, scenario.robot_start
+    )
+    assert (doc["x_m"], doc["y_m"]) == pytest.approx((loop.pose.x_m, loop.pose.y_m), abs=1e-3)
+    assert doc["distance_to_target_m"] == pytest.approx(0.5, abs=0.1)  # the paper's 0.5 m, from the tracked legs
+    assert doc["distance_to_hips_m"] > doc["distance_to_target_m"] + 0.3
+
+
+def test_a_configuration_file_sets_the_search(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    config = tmp_path / "attendant.yaml"
+    config.write_text("waiting:\n  robot_radius_m: 0.3\n  goal_distance_m: 0.7\n")
+    doc = run_json(capsys, ["waiting-position", "scenario2", "--config", str(config), "--json"])
+    assert doc["config"] == str(config) and doc["robot_radius_m"] == 0.3
+    assert doc["distance_to_target_m"] == pytest.approx(0.7, abs=0.1)
+    config.write_text("waiting:\n  robot_radius: 0.3\n")
+    assert main(["waiting-position", "scenario2", "--config", str(config)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(config) in err[0] and "waiting.robot_radius" in err[0]
 
 
 def test_plot_writes_a_png(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

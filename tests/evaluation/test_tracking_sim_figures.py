@@ -52,8 +52,10 @@ def test_a_short_run_reports_each_episode_before_it_runs() -> None:
     if not default_model_path().exists():
         pytest.skip(f"no shipped leg model at {default_model_path()}")
     heard: list[str] = []
+    counted: list[tuple[int, int]] = []
     config = SimTrackingConfig(scenarios=("scenario2",), seeds=2, crossing=False, episode=EpisodeConfig(duration_s=2.0))
-    out = sim_tracking_figures(config, heard.append)
+    out = sim_tracking_figures(config, heard.append, lambda done, total, what="": counted.append((done, total)))
     assert heard == ["scenario2 seed 0 ...", "scenario2 seed 1 ..."]
+    assert counted[0] == (0, 2) and counted[-1] == (2, 2)  # a count of the episodes for the progress bar
     assert out["episodes"] == 2 and [e["seed"] for e in out["per_episode"]] == [0, 1]
     assert out["frames"] > 0 and np.isfinite(out["target_kept_fraction"])

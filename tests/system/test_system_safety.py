@@ -8,7 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from attendant.safety.separation import SeatedTimer, SeparationConfig, limit_closing_speed, limit_speed_to_points
+from attendant.safety.separation import (
+    SeatedTimer,
+    SeparationConfig,
+    limit_closing_speed,
+    limit_speed_to_points,
+    turning,
+)
 from attendant.types import Pose2D, Track, Twist2D
 
 
@@ -55,6 +61,29 @@ def test_an_unseen_coasting_walker_gets_no_credit_for_moving_on() -> None:
     unseen = dataclasses.replace(_person(1.0, 0.0, vx=1.2), coasting=True)
     out, cut = limit_closing_speed(Twist2D(1.5, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [unseen], CFG)
     assert cut and out.vx_mps == pytest.approx(math.sqrt(2 * 0.8 * (1.0 - 0.75)))  # as if standing
+
+
+def test_a_walker_turning_back_gets_no_credit_and_the_target_is_held_at_the_hold_distance() -> None:
+    """A U-turn: the body faces sideways (yaw 60 deg) while the lagging velocity still points away."""
+    straight = _person(1.1, 0.0, vx=1.2)
+    turned = dataclasses.replace(straight, yaw_rad=math.radians(60.0))
+    assert not turning(straight, CFG) and turning(turned, CFG)
+    on, cut = limit_closing_speed(
+        Twist2D(1.0, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [straight], CFG, hold_ids=frozenset({1})
+    )
+    assert not cut and on.vx_mps == 1.0  # walking on: room enough to keep up
+    held, cut = limit_closing_speed(
+        Twist2D(1.2, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [turned], CFG, hold_ids=frozenset({1})
+    )
+    # no credit for walking away, and the 1.0 m hold distance: stop 1.0 m short of where they are
+    assert cut and held.vx_mps == pytest.approx(math.sqrt(2 * 0.8 * (1.1 - 1.0)))
+
+
+def test_turning_needs_a_walking_speed_and_finite_numbers() -> None:
+    slow = dataclasses.replace(_person(1.0, 0.0, vx=0.2), yaw_rad=math.pi / 2)
+    unknown = dataclasses.replace(_person(1.0, 0.0, vx=1.2), yaw_rad=math.nan)
+    back = dataclasses.replace(_person(1.0, 0.0, vx=-1.2), yaw_rad=math.radians(175.0))  # facing where they go
+    assert not turning(slow, CFG) and not turning(unknown, CFG) and not turning(back, CFG)
 
 
 def test_invalid_config_rejected() -> None:

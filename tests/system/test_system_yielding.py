@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from attendant.safety.separation import SeparationConfig, limit_closing_speed
-from attendant.safety.yielding import YieldConfig, stand_aside, yield_velocity
+from attendant.safety.yielding import YieldConfig, anticipated_velocity, stand_aside, yield_velocity
 from attendant.types import FloatArray, Pose2D, Track, Twist2D
 
 CFG = YieldConfig()
@@ -45,8 +45,18 @@ def test_the_blocked_side_is_not_taken_and_a_kept_direction_wins_over_the_wobble
     person, v = np.array([[2.0, 0.0]]), np.array([[-1.2, 0.0]])
     blocked = yield_velocity(robot, person, v, _wall_above(0.3), CFG)  # a wall 0.2 m above the robot
     assert blocked.active and blocked.vy_mps < 0.0
-    kept = yield_velocity(robot, person, v, _open, CFG, np.array([[0.0, -1.0]]))
-    assert kept.vy_mps < 0.0  # stays on the side it chose before, though it is now 0.1 m on the other
+    on_path = np.array([0.0, 0.05])
+    kept = yield_velocity(on_path, person, v, _open, CFG, np.array([[0.0, -1.0]]))
+    assert kept.vy_mps < 0.0  # stays on the side it chose before, though it is now 0.05 m on the other
+    off_path = yield_velocity(np.array([0.0, 0.2]), person, v, _open, CFG, np.array([[0.0, -1.0]]))
+    assert off_path.vy_mps > 0.0  # 0.2 m off their path it keeps to its own side: the other is across it
+
+
+def test_a_wall_on_its_own_side_makes_it_step_as_far_as_it_can_rather_than_cross_their_path() -> None:
+    """0.2 m to the left of their path, a wall 0.9 m above: not the full 0.8 m from the path, but 0.62 m, is free."""
+    robot = np.array([0.0, 0.2])
+    escape = yield_velocity(robot, np.array([[2.0, 0.0]]), np.array([[-1.2, 0.0]]), _wall_above(1.1), CFG)
+    assert escape.active and escape.vy_mps > 0.0  # towards the wall, not across their path
 
 
 def test_no_way_out_stops_and_says_so() -> None:
@@ -96,3 +106,16 @@ def test_from_well_off_a_persons_path_the_robot_never_crosses_in_front_of_them()
     escape = yield_velocity(robot, person, v, _wall_above(0.7), CFG)
     assert escape.active and escape.vy_mps >= 0.0  # never towards their path (-y)
     assert escape.reason in ("moving ahead of a person", "a person is coming and there is no way out: stopped")
+
+
+def test_a_turning_walker_is_expected_where_their_body_points() -> None:
+    """Body yaw 60 deg off a velocity along +x: they go along 60 deg, at their speed."""
+    vx, vy = anticipated_velocity(1.0, 0.0, math.radians(60.0), math.radians(20.0), 0.3)
+    assert math.atan2(vy, vx) == pytest.approx(math.radians(60.0))
+    assert math.hypot(vx, vy) == pytest.approx(1.0)
+
+
+def test_walkers_going_straight_standing_people_and_unknown_yaw_keep_their_velocity() -> None:
+    assert anticipated_velocity(1.0, 0.2, math.atan2(0.2, 1.0) + 0.1, math.radians(20.0), 0.3) == (1.0, 0.2)
+    assert anticipated_velocity(0.1, 0.0, math.pi / 2, math.radians(20.0), 0.3) == (0.1, 0.0)
+    assert anticipated_velocity(1.0, 0.0, math.nan, math.radians(20.0), 0.3) == (1.0, 0.0)

@@ -6,14 +6,16 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from attendant.commands.common import Command, positive_int, seed
+from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
-    from attendant.experiments.attending import ExperimentConfig, Recordings
+    from attendant.experiments.attending import ExperimentConfig, Recordings, Resume
     from attendant.experiments.trial import TrialResult
 
 
@@ -25,16 +27,35 @@ def _recordings(out: Path) -> Recordings:
     return Recordings(out / "recordings", open_trial_recording)
 
 
-def _progress(done: int, total: int, result: TrialResult) -> None:
-    cond = "with" if result.adaptive else "without"
-    m = result.measures
-    print(
-        f"[{done:3d}/{total}] {result.scenario} subject {result.subject:2d} {cond:7s}: {result.outcome:16s} "
-        f"final distance error {m['final_distance_error_m']:.2f} m, face time {m['face_time_s']:.1f} s, "
-        f"{result.sim_s:.0f} s simulated in {result.wall_s:.1f} s",
-        file=sys.stderr,
-        flush=True,
-    )
+def _trial_lines(bar: ProgressBar) -> Callable[[int, int, TrialResult], None]:
+    """One line per finished trial, above ``bar`` (plain on a log file, none with ``--quiet``)."""
+
+    def line(done: int, total: int, result: TrialResult) -> None:
+        cond = "with" if result.adaptive else "without"
+        m = result.measures
+        bar.line(
+            f"[{done:3d}/{total}] {result.scenario} subject {result.subject:2d} {cond:7s}: {result.outcome:16s} "
+            f"final distance error {m['final_distance_error_m']:.2f} m, face time {m['face_time_s']:.1f} s, "
+            f"{result.sim_s:.0f} s simulated in {result.wall_s:.1f} s"
+        )
+
+    return line
+
+
+def _resume(args: argparse.Namespace) -> Resume:
+    """The experiment's results file, ``OUT/results.jsonl``, under the arguments that decide its trials."""
+    from attendant.experiments.attending import Resume
+    from attendant.experiments.results_file import RESULTS_NAME
+
+    arguments = {
+        "subjects": args.subjects,
+        "seed": args.seed,
+        "scenario": args.scenario,
+        "family": args.family,
+        "scenario_dir": None if args.scenario_dir is None else str(args.scenario_dir),
+        "record": args.record,
+    }
+    return Resume(args.out / RESULTS_NAME, "experiment attending", arguments)
 
 
 def _scenarios(names: list[str] | None) -> list[Path]:
@@ -85,21 +106,41 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
+    add_quiet(parser)
+    parser.epilog = EXPERIMENT_EPILOG
+
+
+EXPERIMENT_EPILOG = (
+    "Each finished trial is kept in OUT/results.jsonl: the same command after an interruption (Ctrl-C, a killed "
+    "process, a full disk) runs only the trials still missing and ends with the same figures (--jobs may differ). "
+    "A results file of another command, version or arguments is refused, never overwritten."
+)
 
 
 def _run_experiment(args: argparse.Namespace) -> int:
-    from attendant.experiments.attending import ExperimentConfig, run_attending_experiment
+    from attendant.experiments.attending import ExperimentConfig
 
     if args.subjects < 2:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
     if sum(x is not None for x in (args.family, args.scenario_dir, args.scenario)) > 1:
         raise AttendantError("give at most one of --scenario, --family and --scenario-dir")
-    if args.family is not None or args.scenario_dir is not None:
-        return _run_groups(args, cfg)
+    with interrupts():
+        if args.family is not None or args.scenario_dir is not None:
+            return _run_groups(args, cfg)
+        return _run_shipped(args, cfg)
+
+
+def _run_shipped(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
+    """The experiment over the shipped scenarios (or ``--scenario`` files) with simulated subjects."""
+    from attendant.experiments.attending import run_attending_experiment
+
     paths = _scenarios(args.scenario)
     record_dir = _recordings(args.out) if args.record else None
-    summary, results = run_attending_experiment(cfg, args.jobs, paths, _progress, record_dir)
+    with ProgressBar("trials", args.quiet) as bar:
+        summary, results = run_attending_experiment(
+            cfg, args.jobs, paths, _trial_lines(bar), record_dir, None, _resume(args), bar, bar.line
+        )
     intro = (
         f"The paper's Sec. IV-C design over simulated subjects: {args.subjects} subjects x "
         f"{len({r.scenario for r in results})} scenarios x 2 conditions (with adaptive attendance / "
@@ -122,7 +163,10 @@ def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
 
     groups = family_groups(args.family, args.subjects, args.out) if args.family else folder_groups(args.scenario_dir)
     record_dir = _recordings(args.out) if args.record else None
-    summary, results = run_attending_experiment(cfg, args.jobs, [], _progress, record_dir, groups)
+    with ProgressBar("trials", args.quiet) as bar:
+        summary, results = run_attending_experiment(
+            cfg, args.jobs, [], _trial_lines(bar), record_dir, groups, _resume(args), bar, bar.line
+        )
     from attendant.scenarios.generate import provenance
     from attendant.world.scenario import load_scenario
 
@@ -157,10 +201,11 @@ def _add_demo(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
+    add_quiet(parser)
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from attendant.experiments.attending import ExperimentConfig, run_trials, summarise
+    from attendant.experiments.attending import ExperimentConfig, run_design, summarise
 
     print(
         "attendant demo: the full stack on the built-in simulator, four scenarios, with and without adaptation",
@@ -170,8 +215,11 @@ def _run_demo(args: argparse.Namespace) -> int:
     cfg = ExperimentConfig(subjects=1, seed=args.seed)
     paths = _scenarios(None)
     record_dir = _recordings(args.out) if args.record else None
-    results = run_trials(paths, cfg, args.jobs, _progress, record_dir)
-    summary = summarise(results, time.perf_counter() - start, args.jobs)
+    with interrupts():
+        with ProgressBar("trials", args.quiet) as bar:
+            run = run_design(paths, cfg, args.jobs, _trial_lines(bar), record_dir, steps=bar, note=bar.line)
+        results = run.results
+        summary = summarise(results, run.wall_s, args.jobs)
     summary.pop("scenarios")
     intro = (
         "One simulated subject per scenario, with adaptive attendance and without (follow only). "
@@ -194,12 +242,14 @@ def _run_bench(args: argparse.Namespace) -> int:
 
     from attendant.experiments.profile import profile_episode
     from attendant.experiments.trial import run_trial
+    from attendant.experiments.warmup import warm_up
     from attendant.recognition import load_default_model
     from attendant.world.scenario import load_scenario
 
     scenario = load_scenario(_scenarios([args.scenario])[0])
     hcrf = load_default_model()
-    cold = run_trial(scenario, args.seed, True, hcrf)  # the process's first episode: one-off loading included
+    warm_up(None, lambda message: print(message, file=sys.stderr), hcrf)
+    cold = run_trial(scenario, args.seed, True, hcrf)  # the process's first episode: one-off set-up included
     result = run_trial(scenario, args.seed, True, hcrf)
     print("timing each stage over a third episode ...", file=sys.stderr)
     profile = profile_episode(scenario, args.seed, hcrf).as_dict()
@@ -220,8 +270,8 @@ def _run_bench(args: argparse.Namespace) -> int:
         "profiled_realtime_factor": profile["realtime_factor"],
         "note": "pipeline_ms: one attendant cycle (40 Hz frame: 4 scans + odometry), simulator excluded; "
         "realtime_factor: simulated over wall time of the whole closed-loop episode, simulator included, "
-        "run a second time in the process (cold_realtime_factor: the first run, with the one-off loading of "
-        "compiled kernels and caches); stages: wall ms per simulated second in each stage over a third, timed "
+        "run a second time in the process (cold_realtime_factor: the first run, with the one-off set-up of "
+        "caches; the compiled kernels are warmed up before either, so neither includes compiling); stages: wall ms per simulated second in each stage over a third, timed "
         "episode (the whole "
         "scenario; a real-time factor of 10 is a budget of 100 ms per simulated second)",
     }
@@ -238,7 +288,8 @@ COMMANDS = [
     ),
     Command(
         ("experiment", "attending"),
-        "the paper's attending experiment: scenarios x simulated subjects x with/without adaptation, paired t-tests",
+        "the paper's attending experiment: scenarios x simulated subjects x with/without adaptation, paired "
+        "t-tests; resumable",
         _add_experiment,
         _run_experiment,
     ),

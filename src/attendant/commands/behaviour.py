@@ -27,6 +27,12 @@ def _add_waiting(parser: argparse.ArgumentParser) -> None:
         type=Path,
         help="write a PNG: the score maps (paper's Fig. 6) for one scenario, an overview (Fig. 9) for several",
     )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        help="the attendant's configuration YAML whose 'waiting' section the search uses (default: the attendant's "
+        "defaults, as in the loop)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
@@ -52,9 +58,12 @@ def _note(message: str) -> None:
 
 def _run_waiting(args: argparse.Namespace) -> int:
     from attendant.evaluation.behaviour.waiting import solve_waiting_position
+    from attendant.system.config import AttendantConfig, load_config
 
     _plot_path(args.plot)
-    solved = [solve_waiting_position(_load(name), _note) for name in args.scenario]
+    config = AttendantConfig() if args.config is None else load_config(args.config)
+    source = "the attendant's defaults (AttendantConfig)" if args.config is None else str(args.config)
+    solved = [solve_waiting_position(_load(name), _note, config, source) for name in args.scenario]
     outs = [item.figures for item in solved]
     out: dict[str, Any] = outs[0] if len(outs) == 1 else {"scenarios": outs}
     if args.plot is not None:
@@ -148,8 +157,8 @@ def _run_bench(args: argparse.Namespace) -> int:
 COMMANDS = [
     Command(
         path=("waiting-position",),
-        help="the waiting position beside the scenario's seated target, placed at the hips on the seat "
-        "(paper's Eq. 1-4; the running attendant searches around the tracked legs, about 0.45 m in front)",
+        help="the waiting position beside the scenario's seated target as the attendant finds it in the loop "
+        "(paper's Eq. 1-4): its configuration, around the tracked legs (0.45 m in front of the hips)",
         add_arguments=_add_waiting,
         run=_run_waiting,
     ),

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from attendant.commands.common import Command, seed
+from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
@@ -29,6 +30,10 @@ DEFAULT_TREE_LEAVES: int | None = None
 maximum depth, maximum leaves; ``None``: no limit), chosen by leave-one-bag-out on positive_1-3;
 ``evaluation.perception.training.TreeShape``'s defaults, kept here so that building the parser imports no
 training code (a test keeps them equal)."""
+
+
+DEFAULT_MODEL_OUT = "leg_model.npz"
+"""Where ``train detector`` writes its model by default: this file in the current folder."""
 
 
 def _detector(model: Path | None, threshold: float | None) -> LegDetector:
@@ -160,7 +165,12 @@ def _run_eval_csv(args: argparse.Namespace) -> int:
 
 
 def _add_train(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=Path, help="model file to write (default: the shipped model in the package)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path(DEFAULT_MODEL_OUT),
+        help=f"model file to write (default ./{DEFAULT_MODEL_OUT}; never inside the installed package)",
+    )
     parser.add_argument(
         "--positive",
         nargs="+",
@@ -208,6 +218,7 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated scans and the learner (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_quiet(parser)
 
 
 def _optional_int(text: str) -> int | None:
@@ -240,13 +251,18 @@ def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataCo
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from attendant.evaluation.perception.training import TrainingConfig, train_leg_classifier
-    from attendant.evaluation.perception.training_runs import model_metadata, training_bags, training_summary
+    from attendant.evaluation.perception.training import TrainingConfig
+    from attendant.evaluation.perception.training_runs import (
+        model_metadata,
+        train_leg_classifier_steps,
+        training_bags,
+        training_summary,
+    )
     from attendant.io.leg_bags import LEG_BAGS
     from attendant.perception.classifier import save_classifier
-    from attendant.perception.detector import default_model_path
     from attendant.perception.features import FEATURE_NAMES
 
+    out = _model_out(args.out)
     positive, negative = training_bags(args.real == "yes", args.positive, args.negative)
     try:
         choice, sim = _model_choice(args)
@@ -259,17 +275,34 @@ def _run_train(args: argparse.Namespace) -> int:
             negative_ratio=args.negative_ratio,
             seed=args.seed,
         )
-        print("gathering data and training ...", file=sys.stderr)
-        result = train_leg_classifier(config, LEG_BAGS)
+        with interrupts(), ProgressBar("training", args.quiet, estimate=False) as bar:
+            bar.line("gathering data and training ...")
+            result = train_leg_classifier_steps(config, LEG_BAGS, bar)
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
-    out = args.out or default_model_path()
     try:
         save_classifier(out, result.classifier, FEATURE_NAMES, model_metadata(config, result, positive, negative))
     except OSError as exc:
         raise AttendantError(f"{out}: cannot write the model: {exc}") from None
+    print(f"wrote the model to {out.resolve()} (use it with --model {out})", file=sys.stderr)
     _emit(training_summary(out, result), args.json)
     return 0
+
+
+def _model_out(path: Path) -> Path:
+    """Where ``train detector`` writes its model: ``path``, refused inside the installed package (checked first)."""
+    import attendant
+
+    package = Path(attendant.__file__).resolve().parent
+    target = path.resolve()
+    if target == package or package in target.parents:
+        raise AttendantError(
+            f"{path}: lies inside the installed package ({package}); the shipped model is never replaced, "
+            "write the model elsewhere (default ./" + DEFAULT_MODEL_OUT + ")"
+        )
+    if not target.parent.is_dir():
+        raise AttendantError(f"{path}: the folder {target.parent} does not exist")
+    return path
 
 
 def _add_lobo(parser: argparse.ArgumentParser) -> None:
@@ -284,8 +317,8 @@ def _add_lobo(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_lobo(args: argparse.Namespace) -> int:
-    from attendant.evaluation.perception.training import TrainingConfig, leave_one_bag_out
-    from attendant.evaluation.perception.training_runs import lobo_bags, lobo_figures
+    from attendant.evaluation.perception.training import TrainingConfig
+    from attendant.evaluation.perception.training_runs import leave_one_bag_out_steps, lobo_bags, lobo_figures
     from attendant.io.leg_bags import LEG_BAGS
 
     positive, negative = lobo_bags(args.positive, args.negative)
@@ -297,8 +330,10 @@ def _run_lobo(args: argparse.Namespace) -> int:
             negative_ratio=args.negative_ratio,
             seed=args.seed,
         )
-        print(f"leave-one-bag-out over {len(positive)} bags ...", file=sys.stderr)
-        folds = leave_one_bag_out(_parts(positive), _parts([negative])[0], args.train_fraction, config, LEG_BAGS)
+        pos_parts, neg_part = _parts(positive), _parts([negative])[0]
+        with interrupts(), ProgressBar("folds", args.quiet) as bar:
+            bar.line(f"leave-one-bag-out over {len(positive)} bags ...")
+            folds = leave_one_bag_out_steps(pos_parts, neg_part, args.train_fraction, config, LEG_BAGS, bar, bar.line)
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
     result = lobo_figures(folds)

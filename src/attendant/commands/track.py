@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from attendant.commands.common import Command, emit
+from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 from attendant.evaluation.tracking.recorded_config import RecordedTrackingConfig
 
@@ -199,7 +200,14 @@ def _run_eval_sim(args: argparse.Namespace) -> int:
         )
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
-    emit(sim_tracking_figures(config, lambda message: print(f"attendant: {message}", file=sys.stderr)), args.json)
+    with interrupts(), ProgressBar("episodes", args.quiet) as bar:
+
+        def line(message: str) -> None:  # on a log file; the bar shows the episode itself
+            if not bar.drawn:
+                bar.line(f"attendant: {message}")
+
+        figures = sim_tracking_figures(config, line, bar)
+    emit(figures, args.json)
     return 0
 
 
@@ -215,6 +223,7 @@ def _add_eval_sim(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", type=Path, default=None, help="leg classifier model (default: the shipped one)")
     parser.add_argument("--leg-threshold", type=float, default=0.5, help="leg probability threshold (default 0.5)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_quiet(parser)
 
 
 def _run_bench(args: argparse.Namespace) -> int:

@@ -9,8 +9,10 @@ Trials run in parallel processes (``jobs``).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import multiprocessing
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -21,10 +23,14 @@ from typing import Any
 
 import numpy as np
 
+from attendant import __version__
 from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES
 from attendant.experiments.paired_stats import paired_table_row
+from attendant.experiments.results_file import ResultsFile
 from attendant.experiments.subjects import SubjectConfig, make_subjects
 from attendant.experiments.trial import TrialConfig, TrialRecording, TrialResult, run_trial
+from attendant.experiments.warmup import WarmUp, warm_up
+from attendant.progress import Progress, no_progress
 from attendant.recognition import load_default_model
 from attendant.recognition.hcrf import HCRF
 from attendant.world.scenario import Scenario, load_scenario, shipped_scenarios
@@ -106,6 +112,150 @@ def _group_jobs(groups: dict[Path, str], cfg: ExperimentConfig, rec: Recordings 
     return jobs
 
 
+@dataclass(frozen=True)
+class Resume:
+    """Keep each finished trial in the results file ``path`` and take the trials already there.
+
+    ``command`` (``"experiment attending"``) and ``arguments`` (the command line's, JSON-ready)
+    go into the file's header beside the attendant's version and a digest of the design; a
+    file of another command, version, arguments or design is refused
+    (:class:`~attendant.experiments.results_file.ResultsFile`).
+    """
+
+    path: Path
+    command: str
+    arguments: dict[str, Any]
+
+
+@dataclass(frozen=True, eq=False)
+class TrialRun:
+    """Every trial of a design in its fixed order, and how the run went.
+
+    Attributes:
+        results: one per trial. resumed: how many were read from the results file.
+        wall_s: wall time of the trials run now (s), the warm-up excluded.
+        warm_up: the warm-up before them (None when none ran).
+    """
+
+    results: list[TrialResult]
+    resumed: int
+    wall_s: float
+    warm_up: WarmUp | None
+
+
+def _file_digest(path: Path, h: Any) -> None:
+    h.update(path.name.encode())
+    h.update(path.read_bytes() if path.is_file() else b"")
+
+
+def design_digest(planned: Sequence[_Job], cfg: ExperimentConfig) -> str:
+    """A digest of everything that decides the trials: order, seeds, scenario and map files, models, configuration."""
+    from attendant.perception.detector import default_model_path as detector_model
+    from attendant.recognition import default_model_path as hcrf_model
+
+    h = hashlib.sha256(repr(cfg).encode())
+    files: set[Path] = {detector_model(), hcrf_model()}
+    for job in planned:
+        h.update(f"{job.scenario.name}|{job.subject}|{job.seed}|{job.adaptive}|{job.record is not None};".encode())
+        files |= {Path(job.scenario_path), job.scenario.map_path}
+    for path in sorted(files, key=str):
+        _file_digest(path, h)
+    return h.hexdigest()
+
+
+def _ignore_interrupts() -> None:
+    """A worker's start: Ctrl-C is the parent's to handle (it ends the pool), and SIGTERM ends the worker.
+
+    On Linux the worker also ends when the parent dies (killed: it can no longer hand back results).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform == "linux":
+        try:
+            import ctypes
+
+            ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+
+
+def _run_job_at(item: tuple[int, _Job, TrialConfig]) -> tuple[int, TrialResult]:
+    index, job, cfg = item
+    return index, _run_job((job, cfg))
+
+
+def run_design(
+    paths: Sequence[Path],
+    cfg: ExperimentConfig,
+    jobs: int = 1,
+    progress: Callable[[int, int, TrialResult], None] | None = None,
+    recordings: Recordings | None = None,
+    groups: dict[Path, str] | None = None,
+    resume: Resume | None = None,
+    steps: Progress = no_progress,
+    note: Callable[[str], None] | None = None,
+    warm: bool = True,
+) -> TrialRun:
+    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as ``recordings`` says.
+
+    With ``groups`` (scenario file -> group label, e.g. ``bench:test``), ``paths`` is not used:
+    each file is one subject of its group, run as it is in both conditions. With ``resume``,
+    each finished trial is appended to its results file and the trials already there are not
+    run again. ``warm``: first warm up the compiled kernels (:func:`~attendant.experiments.warmup.warm_up`,
+    telling ``note``), so that no trial's times include compiling. ``progress`` hears each
+    finished trial (done, total, result) and ``steps`` the count (first with the resumed ones).
+    Trials run in ``jobs`` processes in any order, and are put back in the design's order.
+    """
+    if recordings is not None:
+        recordings.folder.mkdir(parents=True, exist_ok=True)
+    planned = _jobs(paths, cfg, recordings) if groups is None else _group_jobs(groups, cfg, recordings)
+    keys = [[job.scenario.name, job.subject, "with" if job.adaptive else "without"] for job in planned]
+    done: dict[int, TrialResult] = {}
+    store: ResultsFile | None = None
+    if resume is not None:
+        header = {
+            "command": resume.command,
+            "version": __version__,
+            "arguments": resume.arguments,
+            "design": design_digest(planned, cfg),
+            "trials": len(planned),
+        }
+        store = ResultsFile(resume.path, header, keys)
+        done = dict(store.done)
+        if done and note is not None:
+            note(f"resuming: {len(done)} of {len(planned)} trials already in {resume.path}")
+    try:
+        todo = [(i, job, cfg.trial) for i, job in enumerate(planned) if i not in done]
+        hcrf = _hcrf() if todo else None  # loaded once, before the fork and outside the trials' times
+        warmed = warm_up(cfg.trial, note, hcrf) if warm and todo else None
+        resumed = len(done)
+        steps(resumed, len(planned), "")
+        start = time.perf_counter()
+
+        def finished(index: int, result: TrialResult) -> None:
+            if store is not None:
+                store.append(index, result)
+            done[index] = result
+            if progress is not None:
+                progress(len(done), len(planned), result)
+            cond = "with" if result.adaptive else "without"
+            steps(len(done), len(planned), f"{result.scenario} subject {result.subject} {cond}")
+
+        if jobs <= 1 or len(todo) <= 1:
+            for item in todo:
+                finished(*_run_job_at(item))
+        else:
+            ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
+            with ctx.Pool(min(jobs, len(todo)), initializer=_ignore_interrupts) as pool:
+                for index, result in pool.imap_unordered(_run_job_at, todo):
+                    finished(index, result)
+        wall = time.perf_counter() - start
+    finally:
+        if store is not None:
+            store.close()
+    return TrialRun([done[i] for i in range(len(planned))], resumed, wall, warmed)
+
+
 def run_trials(
     paths: Sequence[Path],
     cfg: ExperimentConfig,
@@ -114,29 +264,8 @@ def run_trials(
     recordings: Recordings | None = None,
     groups: dict[Path, str] | None = None,
 ) -> list[TrialResult]:
-    """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as ``recordings`` says.
-
-    With ``groups`` (scenario file -> group label, e.g. ``bench:test``), ``paths`` is not used:
-    each file is one subject of its group, run as it is in both conditions.
-    """
-    if recordings is not None:
-        recordings.folder.mkdir(parents=True, exist_ok=True)
-    planned = _jobs(paths, cfg, recordings) if groups is None else _group_jobs(groups, cfg, recordings)
-    work = [(job, cfg.trial) for job in planned]
-    results: list[TrialResult] = []
-    if jobs <= 1:
-        for i, item in enumerate(work):
-            results.append(_run_job(item))
-            if progress:
-                progress(i + 1, len(work), results[-1])
-        return results
-    ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
-    with ctx.Pool(jobs) as pool:
-        for i, result in enumerate(pool.imap(_run_job, work)):
-            results.append(result)
-            if progress:
-                progress(i + 1, len(work), result)
-    return results
+    """Every trial of the design in its fixed order (:func:`run_design` without a results file)."""
+    return run_design(paths, cfg, jobs, progress, recordings, groups).results
 
 
 def table_ii(
@@ -206,7 +335,8 @@ def summarise(
 ) -> dict[str, Any]:
     """The experiment's JSON: Table II per scenario, collisions, outcomes, and timing.
 
-    ``wall_s`` is the whole run's wall time (s) and ``jobs`` how many trials ran at a time;
+    ``wall_s`` is the run's wall time (s; the trials', after the warm-up of the compiled kernels) and
+    ``jobs`` how many trials ran at a time;
     ``realtime_factor`` is the simulated time over the trials' own wall time, so with
     ``jobs`` above the number of free cores each trial's share of the machine lowers it.
     With ``group_of`` (scenario name -> ``family:split``), Table II is per group and
@@ -264,14 +394,19 @@ def run_attending_experiment(
     progress: Callable[[int, int, TrialResult], None] | None = None,
     recordings: Recordings | None = None,
     groups: dict[Path, str] | None = None,
+    resume: Resume | None = None,
+    steps: Progress = no_progress,
+    note: Callable[[str], None] | None = None,
 ) -> tuple[dict[str, Any], list[TrialResult]]:
     """Run the whole design; the summary JSON and every trial's result (recorded as ``recordings`` says).
 
     ``groups`` (scenario file -> ``family:split``): run each file once as it is, one subject
-    of its group, and summarise per group (:func:`run_trials`).
+    of its group, and summarise per group. ``resume``, ``steps``, ``note``: see :func:`run_design`;
+    the summary's ``resumed_trials`` counts the trials read from the results file.
     """
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
-    start = time.perf_counter()
-    results = run_trials(paths, cfg, jobs, progress, recordings, groups)
+    run = run_design(paths, cfg, jobs, progress, recordings, groups, resume, steps, note)
     group_of = None if groups is None else {load_scenario(p).name: label for p, label in groups.items()}
-    return summarise(results, time.perf_counter() - start, jobs, group_of), results
+    summary = summarise(run.results, run.wall_s, jobs, group_of)
+    summary["resumed_trials"] = run.resumed
+    return summary, run.results

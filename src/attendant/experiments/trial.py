@@ -173,14 +173,17 @@ def map_velocity(truth: GroundTruth) -> tuple[float, float]:
     return c * tw.vx_mps - s * tw.vy_mps, s * tw.vx_mps + c * tw.vy_mps
 
 
-def contact_event(truth: GroundTruth, recent: Sequence[GroundTruth] = ()) -> dict[str, Any]:
+def contact_event(
+    truth: GroundTruth, recent: Sequence[GroundTruth] = (), aware_ids: frozenset[str] = frozenset()
+) -> dict[str, Any]:
     """One contact of the robot at ``truth``: when (s), where (m), with whom, who was moving (m/s), and whose fault.
 
     ``fault`` is ``"robot"`` when, in ``recent`` (the ground truth of the last
     :data:`FAULT_WINDOW_S`, this step included), the robot moved towards the person it touched
     faster than :data:`FAULT_SPEED_MPS` (``robot_towards_mps`` is the fastest it did), else
     ``"person"``: the robot was at rest or moving away and the person walked into it. A
-    contact with an obstacle is always the robot's.
+    contact with an obstacle is always the robot's. ``person_aware``: the person touched is
+    robot-aware (one of ``aware_ids``).
     """
     robot_speed = math.hypot(truth.robot_twist.vx_mps, truth.robot_twist.vy_mps)
     event: dict[str, Any] = {"t_s": truth.stamp_s, "x_m": truth.robot.x_m, "y_m": truth.robot.y_m}
@@ -202,6 +205,7 @@ def contact_event(truth: GroundTruth, recent: Sequence[GroundTruth] = ()) -> dic
                 "person_state": nearest.state.value,
                 "robot_towards_mps": towards,
                 "fault": "robot" if towards > FAULT_SPEED_MPS else "person",
+                "person_aware": nearest.person_id in aware_ids,
             }
         )
     else:
@@ -357,6 +361,7 @@ def run_trial(
     waiting: WaitingPosition | None = None
     waiting_scene: tuple[Pose2D, tuple[Pose2D, ...], Pose2D] | None = None
     recorder = open_recording(record, scenario) if record is not None and open_recording is not None else None
+    aware_ids = frozenset(p.person_id for p in (scenario.target, *scenario.others) if p.aware)
     sits = sum(isinstance(a, Sit) for a in scenario.target.script)
     ends_seated = scenario.final_target_pose() is not None
     seat_ids: list[str | None] = []
@@ -388,7 +393,7 @@ def run_trial(
             recent.popleft()
         hit = bool(truth.robot_collision or truth.clearance_people_m < 0.0)
         if hit and not (rows["hit"] and rows["hit"][-1]):
-            contacts.append(contact_event(truth, tuple(recent)))
+            contacts.append(contact_event(truth, tuple(recent), aware_ids))
         rows["hit"].append(hit)
         seat_ids.append(truth.target.seat_id)
         pose = report.robot_pose or Pose2D(math.nan, math.nan)
@@ -433,6 +438,7 @@ def run_trial(
     measures = trial_measures(log, cfg.metrics)
     measures["contacts_robot_at_fault"] = float(sum(c["fault"] == "robot" for c in contacts))
     measures["contacts_person_into_robot"] = float(sum(c["fault"] == "person" for c in contacts))
+    measures["contacts_with_aware_people"] = float(sum(bool(c.get("person_aware")) for c in contacts))
     walking = np.array([state is HumanState.WALKING for state in log.target_state], dtype=bool)
     walking_d = np.hypot(*(log.robot_xy_m - log.target_xy_m)[walking].T)
     moving = bool(np.hypot(*(log.robot_xy_m[-1] - log.robot_xy_m[-min(len(log.robot_xy_m), 40)])) > 0.05)

@@ -40,7 +40,7 @@ from attendant.safety.separation import (
     limit_speed_to_points,
     retreat_velocity,
 )
-from attendant.safety.yielding import Yield, YieldConfig, stand_aside, yield_velocity
+from attendant.safety.yielding import Yield, YieldConfig, anticipated_velocity, stand_aside, yield_velocity
 from attendant.types import FloatArray, HumanState, Pose2D, Track, Twist2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
@@ -118,7 +118,8 @@ class SafetyLayer:
         self._blocked_xy = nav_grid.cell_to_world(np.stack([ix, iy], axis=1)).reshape(-1, 2)
         self._blocked_tree = cKDTree(self._blocked_xy) if self._blocked_xy.shape[0] else None
         self._seated = SeatedTimer(separation)
-        self._yield_sides: dict[int, tuple[float, float, float]] = {}  # track -> (direction stepped off, when)
+        # track -> (direction stepped off, when, their heading then): see _remembered_side
+        self._yield_sides: dict[int, tuple[float, float, float, float]] = {}
         self._walked_dir: FloatArray | None = None  # the target's last walking direction (unit, map frame)
         self._stopped_since_s: float | None = None  # when the target last stopped
 
@@ -173,17 +174,37 @@ class SafetyLayer:
         sitting = scene.state is HumanState.SITTING and target_id is not None
         seen = [t for t in people if t.track_id not in seated and not (sitting and t.track_id == target_id)]
         xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
-        v = np.array([[t.vx_mps, t.vy_mps] for t in seen]).reshape(-1, 2)
+        sep = self.separation
+        v = np.array(
+            [
+                anticipated_velocity(t.vx_mps, t.vy_mps, t.yaw_rad, sep.turning_rad, sep.turning_min_speed_mps)
+                for t in seen
+            ]
+        ).reshape(-1, 2)
         now = scene.stamp_s
         memory = self.yielding.side_memory_s
         self._yield_sides = {k: m for k, m in self._yield_sides.items() if now - m[2] <= memory}
-        none = (0.0, 0.0, now)
-        preferred = np.array([self._yield_sides.get(t.track_id, none)[:2] for t in seen]).reshape(-1, 2)
+        preferred = np.array([self._remembered_side(t.track_id, row) for t, row in zip(seen, v, strict=True)])
         robot = np.array([scene.pose.x_m, scene.pose.y_m])
-        escape = yield_velocity(robot, xy, v, self.nav_grid.clearance_m, self.yielding, preferred)
+        escape = yield_velocity(robot, xy, v, self.nav_grid.clearance_m, self.yielding, preferred.reshape(-1, 2))
         if escape.active and (escape.away_x or escape.away_y):
-            self._yield_sides[seen[escape.person].track_id] = (escape.away_x, escape.away_y, now)
+            heading = math.atan2(float(v[escape.person, 1]), float(v[escape.person, 0]))
+            self._yield_sides[seen[escape.person].track_id] = (escape.away_x, escape.away_y, now, heading)
         return escape
+
+    def _remembered_side(self, track_id: int, velocity: FloatArray) -> tuple[float, float]:
+        """The direction the robot last stepped off this person's path, if it still means the same side.
+
+        It does after a U-turn (they walk the same line back: the side in the map stays) and
+        while they keep their direction; not after a turn onto another line (45-135 deg from
+        their heading then), where it may point across their new path: then none (0, 0).
+        """
+        memory = self._yield_sides.get(track_id)
+        if memory is None:
+            return 0.0, 0.0
+        away_x, away_y, _, heading = memory
+        turned = abs(math.remainder(math.atan2(float(velocity[1]), float(velocity[0])) - heading, 2.0 * math.pi))
+        return (0.0, 0.0) if math.radians(45.0) < turned < math.radians(135.0) else (away_x, away_y)
 
     def _aside(self, scene: SafetyScene) -> Yield:
         """Stand off a stopped target's line of walking (:func:`~attendant.safety.yielding.stand_aside`)."""
@@ -211,7 +232,8 @@ class SafetyLayer:
         if aside.active or abs(lateral) > 0.05:
             # the side of the target's line the robot stands on: the side to step to if they walk back
             side = np.array([-walked[1], walked[0]]) * (1.0 if lateral >= 0.0 else -1.0)
-            self._yield_sides[target.track_id] = (float(side[0]), float(side[1]), now)
+            walked_heading = math.atan2(float(walked[1]), float(walked[0]))
+            self._yield_sides[target.track_id] = (float(side[0]), float(side[1]), now, walked_heading)
         return aside
 
     def _near_seat(self, person: Track, distance_m: float) -> bool:

@@ -53,6 +53,13 @@ class SeparationConfig:
             towards a person in ``hold_ids`` of :func:`limit_closing_speed` who is not walking
             away from it (the paper's hold rule for the target, 1.0 m, made a safety rule).
         walking_away_mps: a person moving away from the robot at least this fast is walking away (m/s).
+        turning_rad: a walker whose tracked body yaw is this far from the direction of their
+            tracked velocity is turning (rad): the velocity lags a turn by a few tenths of a
+            second while the torso's orientation follows it (in a U-turn the body faces
+            sideways while the velocity still points on), so no credit is given for their
+            walking away, and the target's ``hold_m`` holds.
+        turning_min_speed_mps: only walkers at least this fast can be turning (m/s): a standing
+            person's velocity direction is noise.
         obstacle_gap_m: the gap to any scan point (wall, furniture) the robot's footprint can
             always stop short of (m).
         obstacle_window_m: blocked map and seat cells this close (in x and y) are checked
@@ -71,6 +78,8 @@ class SeparationConfig:
     retreat_lookahead_s: float = 0.6
     hold_m: float = 1.0
     walking_away_mps: float = 0.2
+    turning_rad: float = math.radians(20.0)
+    turning_min_speed_mps: float = 0.3
     obstacle_gap_m: float = 0.05
     obstacle_window_m: float = 0.8
 
@@ -111,6 +120,19 @@ class SeatedTimer:
         return self._still_since_s is not None and stamp_s - self._still_since_s >= self.cfg.still_time_s
 
 
+def turning(person: Track, cfg: SeparationConfig) -> bool:
+    """Whether ``person`` walks (``turning_min_speed_mps`` or faster) with their body turned off their velocity.
+
+    True when the tracked body yaw differs from the direction of the tracked velocity by more
+    than ``turning_rad``; false when either is not finite.
+    """
+    speed = math.hypot(person.vx_mps, person.vy_mps)
+    if not (math.isfinite(speed) and math.isfinite(person.yaw_rad)) or speed < cfg.turning_min_speed_mps:
+        return False
+    heading = math.atan2(person.vy_mps, person.vx_mps)
+    return abs(math.remainder(person.yaw_rad - heading, 2.0 * math.pi)) > cfg.turning_rad
+
+
 def limit_closing_speed(
     cmd: Twist2D,
     pose: Pose2D,
@@ -121,8 +143,13 @@ def limit_closing_speed(
 ) -> tuple[Twist2D, bool]:
     """``cmd`` (base frame) with its speed towards each person limited; and whether it was cut.
 
-    ``d_min`` is ``seated_separation_m`` for people in ``seated_ids``, ``hold_m`` for people
-    in ``hold_ids`` who are not walking away, else ``min_separation_m``.
+    With ``d`` a person's distance, ``u`` the direction to them, ``w`` their speed away from
+    the robot (their tracked velocity along ``u``; 0 for a coasting track or one that is
+    :func:`turning`) and ``a_r`` / ``a_h`` the robot's and a person's braking, the robot's speed
+    towards them is at most ``sqrt(2 a_r max(0, d - d_min + w^2 / (2 a_h)))``: it can always
+    stop ``d_min`` short of where they could stop. ``d_min`` is ``seated_separation_m`` for
+    people in ``seated_ids``, ``hold_m`` for people in ``hold_ids`` who are not walking away,
+    else ``min_separation_m``.
     """
     c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
     vx = c * cmd.vx_mps - s * cmd.vy_mps
@@ -139,7 +166,9 @@ def limit_closing_speed(
             continue
         # a coasting track's velocity is a guess: no credit for a walker moving on
         measured = not person.coasting and math.isfinite(person.vx_mps + person.vy_mps)
-        away = max(0.0, person.vx_mps * ux + person.vy_mps * uy) if measured else 0.0
+        # ... nor for one who turns: their velocity still points where they no longer go
+        credited = measured and not turning(person, cfg)
+        away = max(0.0, person.vx_mps * ux + person.vy_mps * uy) if credited else 0.0
         d_min = cfg.seated_separation_m if person.track_id in seated_ids else cfg.min_separation_m
         if person.track_id in hold_ids and person.track_id not in seated_ids and away < cfg.walking_away_mps:
             d_min = max(d_min, cfg.hold_m)

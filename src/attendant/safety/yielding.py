@@ -18,7 +18,9 @@ within ``cross_m`` of their path, the other side), by the lateral distance still
 covers it, as fast as the base allows (``max_speed_mps``). A side is free when every point
 of the escape keeps ``robot_radius_m + margin_m`` from the map's obstacles and ``clear_m``
 from every other person. With both sides blocked the robot moves ahead of the person along
-``u`` if that is free; with no way out it stops and says so.
+``u`` if that is free; with no way out it stops and says so. Before that, where a wall leaves
+its own side too little room for ``clear_m``, it steps as far that way as is free if that keeps
+``pass_m`` between its centre and their path (crossing in front of them is worse).
 """
 
 from __future__ import annotations
@@ -31,6 +33,10 @@ import numpy as np
 
 from attendant.types import FloatArray
 from attendant.validation import require_positive
+
+SIDE_MEMORY_MIN = 0.5
+"""The remembered escape direction's component across a person's path (of a unit vector) below which it is
+not used: it then runs nearly along the path (a person who turned 60 deg or more since it was chosen)."""
 
 ClearanceFn = Callable[[FloatArray], FloatArray]
 """Distance (m) from each point ``(K, 2)`` (map frame) to the nearest obstacle, shape ``(K,)``."""
@@ -53,6 +59,13 @@ class YieldConfig:
         margin_m: the escape keeps this much more than the radius from the map (m).
         cross_m: the robot steps to the far side of a person's path only when it is nearer the
             path than this (m); from farther off it would cross in front of them.
+        pass_m: where its own side has no room for ``clear_m`` (a wall), the robot steps as far
+            to that side as is free if that leaves at least this much between its centre and
+            the person's path (m): the robot's radius 0.3 m, a walker's half-width 0.25 m and
+            0.07 m; crossing in front of them to the other side is worse.
+        memory_m: the side chosen before decides only while the robot is within this of the
+            person's path (m), where the side it is on flips with the wobble of their estimate;
+            farther off, it steps to the side it is on.
         side_memory_s: the side chosen for a person is kept this long after they were last a
             threat (s; the caller keeps it, see ``sides`` of :func:`yield_velocity`).
         aside_range_m: a stopped target this close, with the robot on the line they walked
@@ -78,6 +91,8 @@ class YieldConfig:
     robot_radius_m: float = 0.3
     margin_m: float = 0.05
     cross_m: float = 0.25
+    pass_m: float = 0.62
+    memory_m: float = 0.1
     side_memory_s: float = 1.5
     aside_range_m: float = 1.8
     aside_m: float = 0.6
@@ -108,6 +123,26 @@ class Yield:
     def active(self) -> bool:
         """Whether someone is on a collision course (the robot moves aside or, with no way out, stops)."""
         return self.person >= 0
+
+
+def anticipated_velocity(
+    vx_mps: float, vy_mps: float, yaw_rad: float, turning_rad: float, min_speed_mps: float
+) -> tuple[float, float]:
+    """Where a turning walker goes: along their body's yaw, at their speed, not along their lagging velocity.
+
+    A walker's tracked velocity lags a turn by a few tenths of a second while the torso's
+    orientation follows it. A walker (``min_speed_mps`` or faster) whose body yaw differs from
+    their velocity's direction by more than ``turning_rad`` is taken to walk where their body
+    points, at their speed: in a U-turn the robot behind them sees them coming back sooner,
+    and after a turn onto a corridor the side it steps to is judged against the corridor's
+    direction. Anyone else: the velocity as it is (m/s, map frame).
+    """
+    speed = math.hypot(vx_mps, vy_mps)
+    if not (math.isfinite(speed) and math.isfinite(yaw_rad)) or speed < min_speed_mps:
+        return vx_mps, vy_mps
+    if abs(math.remainder(yaw_rad - math.atan2(vy_mps, vx_mps), 2.0 * math.pi)) <= turning_rad:
+        return vx_mps, vy_mps
+    return speed * math.cos(yaw_rad), speed * math.sin(yaw_rad)
 
 
 def yield_velocity(
@@ -161,18 +196,37 @@ def yield_velocity(
     others = np.delete(p, i, axis=0)
     normal = np.array([-u[1], u[0]])  # the person's left
     kept = float(np.asarray(preferred)[i] @ normal) if preferred is not None and i < len(preferred) else 0.0
-    first = (1.0 if kept > 0.0 else -1.0) if kept != 0.0 else (1.0 if lateral >= 0.0 else -1.0)
+    # the remembered side decides only where the robot stands on their path (within memory_m),
+    # where the side it is on flips with every wobble of their estimate, and only while it lies clearly to
+    # one side of that path (more than 30 deg off it); clearly off the path the robot keeps to its
+    # side: after a person turned onto a new direction (rising from a seat and setting off along
+    # the corridor) the side remembered from before the turn may be across the new path
+    remembered = abs(kept) > SIDE_MEMORY_MIN and abs(lateral) < cfg.memory_m
+    first = (1.0 if kept > 0.0 else -1.0) if remembered else (1.0 if lateral >= 0.0 else -1.0)
     needed = cfg.clear_m - d_ca
     # as fast as the base allows: a tracker underestimates the speed of a person who sets off
     # or turns (its velocity lags), so the time to contact is shorter than it seems
     speed = cfg.max_speed_mps
+
+    def step_to(side: float, distance_m: float) -> Yield | None:
+        if not _free(r, r + side * normal * distance_m, others, clearance, cfg):
+            return None
+        away = side * normal
+        return Yield(float(away[0] * speed), float(away[1] * speed), i, "stepping aside for a person", *away)
+
+    own_lateral = d_ca if first * lateral >= 0.0 else -d_ca  # the robot's offset towards its side (m)
+    escape = step_to(first, needed + 0.05)
+    # no room for clear_m on its own side (a wall): as far that way as is free, if that lets
+    # them pass; crossing in front of them to the other side is worse
+    for fraction in (0.75, 0.5, 0.25):
+        if escape is not None or own_lateral + needed * fraction < cfg.pass_m:
+            break
+        escape = step_to(first, needed * fraction)
     # the far side of their path only from (nearly) on it: from well off it, going there crosses it
-    sides = (first, -first) if abs(lateral) < cfg.cross_m else (first,)
-    for side in sides:
-        escape = r + side * normal * (needed + 0.05)
-        if _free(r, escape, others, clearance, cfg):
-            away = side * normal
-            return Yield(float(away[0] * speed), float(away[1] * speed), i, "stepping aside for a person", *away)
+    if escape is None and abs(lateral) < cfg.cross_m:
+        escape = step_to(-first, needed + 0.05)
+    if escape is not None:
+        return escape
     ahead = r + u * (cfg.max_speed_mps * cfg.horizon_s)
     if _free(r, ahead, others, clearance, cfg):
         return Yield(float(u[0] * cfg.max_speed_mps), float(u[1] * cfg.max_speed_mps), i, "moving ahead of a person")

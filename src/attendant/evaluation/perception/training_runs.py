@@ -9,13 +9,27 @@ as on the command line: ``PATH`` or ``PATH@START:END`` (fractions of the bag's s
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from attendant.evaluation.perception.scores import scores_from_counts
-from attendant.evaluation.perception.training import FoldScores, TrainingConfig, TrainingResult, data_root
+from attendant.evaluation.perception.dataset import ClusterSet
+from attendant.evaluation.perception.scores import evaluate_clusters, scores_from_counts
+from attendant.evaluation.perception.sim_data import simulated_clusters
+from attendant.evaluation.perception.training import (
+    BagPart,
+    FoldScores,
+    LabelledBags,
+    TrainingConfig,
+    TrainingResult,
+    assemble_training_data,
+    data_root,
+    fit_training_data,
+    gather_training_data,
+)
 from attendant.perception.classifier import classifier_kind
+from attendant.progress import Progress, no_progress
 
 LEG_TRACKER = "leg_tracker"
 """The folder of the leg_tracker recordings in the shared data folder."""
@@ -102,3 +116,70 @@ def lobo_figures(folds: Sequence[FoldScores]) -> dict[str, Any]:
         "f1_pooled": scores_from_counts([f.scores for f in folds]).f1,
         "f1_all_clusters_mean": sum(f.scores_all.f1 for f in folds) / len(folds),
     }
+
+
+def leave_one_bag_out_steps(
+    positive: Sequence[BagPart],
+    negative: BagPart,
+    train_fraction: float,
+    config: TrainingConfig,
+    bags: LabelledBags,
+    progress: Progress = no_progress,
+    note: Callable[[str], None] | None = None,
+) -> list[FoldScores]:
+    """:func:`~attendant.evaluation.perception.training.leave_one_bag_out`, fold by fold, telling ``progress``.
+
+    The same folds in the same order (trained on all positive bags but one, the simulated scans
+    and the first ``train_fraction`` of ``negative``; tested on the held-out bag and the rest of
+    ``negative``). ``note`` hears when the data are being read; ``progress`` counts the folds,
+    each one model fitted (the bulk of the time: about 100 s each with the default 150 trees).
+    """
+    if len(positive) < 2:
+        raise ValueError("leave-one-bag-out needs at least two positive bags")
+    if not 0.0 < train_fraction < 1.0:
+        raise ValueError("train_fraction must be in (0, 1)")
+    if note is not None:
+        note(f"reading {len(positive) + 1} bags and simulating {config.sim.scans} scans ...")
+    lab = config.labelling
+    pos_sets = [bags.positive(p, lab) for p in positive]
+    cut = negative.start + train_fraction * (negative.end - negative.start)
+    neg_train = bags.negative(BagPart(negative.path, negative.start, cut), lab)
+    neg_test = bags.negative(BagPart(negative.path, cut, negative.end), lab)
+    sim = simulated_clusters(config.sim, lab) if config.sim.scans > 0 else None
+    out: list[FoldScores] = []
+    progress(0, len(positive), f"fold 1: {Path(positive[0].path).name} held out")
+    for i, part in enumerate(positive):
+        train = [s for j, s in enumerate(pos_sets) if j != i]
+        result = fit_training_data(
+            assemble_training_data(train, [neg_train], sim, config.unlabelled_as_negative), config
+        )
+        test = ClusterSet.concatenate([pos_sets[i], neg_test])
+        out.append(
+            FoldScores(
+                held_out=os.path.basename(part.path),
+                threshold=result.threshold,
+                scores=evaluate_clusters(result.classifier, test, result.threshold, False),
+                scores_all=evaluate_clusters(result.classifier, test, result.threshold, True),
+            )
+        )
+        following = f"fold {i + 2}: {Path(positive[i + 1].path).name} held out" if i + 1 < len(positive) else "done"
+        progress(i + 1, len(positive), following)
+    return out
+
+
+def train_leg_classifier_steps(
+    config: TrainingConfig, bags: LabelledBags, progress: Progress = no_progress
+) -> TrainingResult:
+    """:func:`~attendant.evaluation.perception.training.train_leg_classifier` in two steps told to ``progress``.
+
+    Step 1 reads and labels the bags and simulates the scans; step 2 fits the classifier (its
+    calibration folds, then the final model): the bulk of the time, about 100 s with the default
+    150 trees.
+    """
+    progress(0, 2, f"reading the bags and simulating {config.sim.scans} scans")
+    data = gather_training_data(config, bags)
+    learner = f"{config.choice.trees.trees} boosted trees" if config.choice.kind == "boosted_trees" else "the RBF-SVM"
+    progress(1, 2, f"fitting {learner} (calibration folds, then the model)")
+    result = fit_training_data(data, config)
+    progress(2, 2, "")
+    return result

@@ -24,6 +24,7 @@ from attendant.evaluation.tracking.simulation import (
 )
 from attendant.perception import LegDetectorConfig, PeopleDetector, load_detector
 from attendant.perception.detector import default_model_path
+from attendant.progress import Progress, no_progress
 from attendant.world.scenario import load_scenario, resolve_scenario, shipped_scenarios
 
 
@@ -85,21 +86,28 @@ def episode_figures(episodes: Sequence[EpisodeResult]) -> dict[str, Any]:
     }
 
 
-def sim_tracking_figures(config: SimTrackingConfig, progress: Callable[[str], None]) -> dict[str, Any]:
+def sim_tracking_figures(
+    config: SimTrackingConfig, progress: Callable[[str], None], steps: Progress = no_progress
+) -> dict[str, Any]:
     """Run the episodes of ``config`` and pool them (:func:`episode_figures`).
 
     Scenarios are loaded one after the other, each just before its episodes;
-    ``progress`` hears ``"<scenario> seed <seed> ..."`` before each episode.
+    ``progress`` hears ``"<scenario> seed <seed> ..."`` before each episode, and ``steps``
+    counts the episodes (scenarios x variants x seeds).
     """
     legs = load_detector(config.model or default_model_path(), config.detector)
     detect = rig_detector(PeopleDetector(legs))
     names = config.scenarios or tuple(p.stem for p in shipped_scenarios())
-    episodes = []
+    total = len(names) * (2 if config.crossing else 1) * config.seeds
+    episodes: list[EpisodeResult] = []
+    steps(0, total, "")
     for name in names:
         base = load_scenario(resolve_scenario(name))
         variants = [base, with_crossing_bystanders(base)] if config.crossing else [base]
         for scenario in variants:
             for seed in range(config.seeds):
                 progress(f"{scenario.name} seed {seed} ...")
+                steps(len(episodes), total, f"{scenario.name} seed {seed}")
                 episodes.append(run_episode(scenario, detect, seed, config.episode))
+                steps(len(episodes), total, f"{scenario.name} seed {seed}")
     return episode_figures(episodes)
