@@ -1,1 +1,1 @@
-"""Figures: top-down views of episodes, score maps, paper-style plots (matplotlib, Agg backend)."""
+"""Figures: top-down views of episodes, trajectories with contacts, score maps, outcome bars (matplotlib, Agg backend)."""

@@ -10,8 +10,10 @@ from typing import Any
 
 from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES, measure_definitions
 from attendant.experiments.trial import OUTCOMES, TrialResult
+from attendant.viz.outcomes import contacts_by_fault, plot_outcomes
 from attendant.viz.score_maps import plot_score_maps
 from attendant.viz.trajectories import plot_trials
+from attendant.viz.trial_marks import contact_caption
 from attendant.world.scenario import Scenario
 
 
@@ -83,22 +85,26 @@ def trials_markdown(results: Sequence[TrialResult]) -> str:
 
 
 PLOTS_PER_GROUP = 3
-"""Scenarios of each family and split whose trajectories a report draws (all are in the tables)."""
+"""Scenarios of each family and split whose trajectories a report draws (all are in the tables), those with a contact first."""
 
 
-def groups_markdown(groups: dict[str, dict[str, Any]]) -> str:
-    """Per family and split: scenarios, outcome counts with / without adaptation, contacts."""
+def groups_markdown(groups: dict[str, dict[str, Any]], results: Sequence[TrialResult] = ()) -> str:
+    """Per family and split: scenarios, outcome counts with / without adaptation, contacts (and by fault)."""
+    faults = contacts_by_fault(groups, results)
     lines = [
-        "| family | split | scenarios | outcomes with | outcomes without | contacts with / without |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| family | split | scenarios | outcomes with | outcomes without | contacts with / without "
+        "| robot's fault with / without | a person's with / without |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for g in groups.values():
+    for label, g in groups.items():
         with_, without = (
             ", ".join(f"{k} {v}" for k, v in sorted(g["outcomes"][c].items())) or "–" for c in ("with", "without")
         )
+        f = faults[label]
         lines.append(
             f"| {g['family']} | {g['split'] or '–'} | {len(g['scenarios'])} | {with_} | {without} "
-            f"| {g['contacts_with']} / {g['contacts_without']} |"
+            f"| {g['contacts_with']} / {g['contacts_without']} | {f['with robot']} / {f['without robot']} "
+            f"| {f['with person']} / {f['without person']} |"
         )
     lines.append("")
     for label, g in groups.items():
@@ -106,11 +112,18 @@ def groups_markdown(groups: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _plotted(summary: dict[str, Any], scenarios: dict[str, Scenario]) -> dict[str, Scenario]:
-    """The scenarios whose trajectories are drawn: all, or the first few of each group."""
+def _plotted(
+    summary: dict[str, Any], scenarios: dict[str, Scenario], results: Sequence[TrialResult] = ()
+) -> dict[str, Scenario]:
+    """The scenarios whose trajectories are drawn: all, or the first few of each group, those with contacts first."""
     if not summary.get("groups"):
         return scenarios
-    keep = {n for g in summary["groups"].values() for n in g["scenarios"][:PLOTS_PER_GROUP]}
+    touched = {r.scenario for r in results if r.contacts}
+    keep = {
+        n
+        for g in summary["groups"].values()
+        for n in sorted(g["scenarios"], key=lambda n: n not in touched)[:PLOTS_PER_GROUP]
+    }
     return {n: sc for n, sc in scenarios.items() if n in keep}
 
 
@@ -167,7 +180,15 @@ def write_report(
     ]
     lines += [""]
     if summary.get("groups"):
-        lines += ["## Groups: outcomes per family and split", "", groups_markdown(summary["groups"]), ""]
+        bars = plot_outcomes(folder / "outcomes.png", summary["groups"], results)
+        lines += [
+            "## Groups: outcomes per family and split",
+            "",
+            groups_markdown(summary["groups"], results),
+            "",
+            f"![outcomes per family and split]({bars.name})",
+            "",
+        ]
     if summary.get("scenarios"):
         lines += [
             "## Table II analogue (paired t-tests, with vs without adaptation)",
@@ -175,17 +196,20 @@ def write_report(
             table_markdown(summary["scenarios"]),
         ]
     lines += ["## Trials", "", trials_markdown(results), "", "## Trajectories and waiting positions", ""]
-    for name, scenario in _plotted(summary, scenarios).items():
-        chosen = [
-            r
-            for r in results
-            if r.scenario == name and r.subject == min(x.subject for x in results if x.scenario == name)
-        ]
-        chosen.sort(key=lambda r: not r.adaptive)
-        if not chosen:
+    for name, scenario in _plotted(summary, scenarios, results).items():
+        mine = [r for r in results if r.scenario == name]
+        if not mine:
             continue
+        chosen = sorted((r for r in mine if r.subject == min(x.subject for x in mine)), key=lambda r: not r.adaptive)
         pic = plot_trials(folder / f"trajectories_{name}.png", scenario, chosen)
         lines += [f"### {name}", "", scenario.description, "", f"![{name} trajectories]({pic.name})", ""]
+        contacts = [
+            f"- {'with adaptation' if r.adaptive else 'following only'}, contact {contact_caption(n, c)}"
+            for r in chosen
+            for n, c in enumerate(r.contacts, start=1)
+        ]
+        if contacts:
+            lines += [*contacts, ""]
         for r in chosen:
             if r.waiting is not None and r.waiting_scene is not None:
                 target, others, robot = r.waiting_scene

@@ -21,7 +21,7 @@ from matplotlib.patches import Circle, Polygon
 
 from attendant.behaviour.follow import FollowConfig
 from attendant.behaviour.rollout import FollowTrace
-from attendant.behaviour.waiting_position import WaitingPosition
+from attendant.behaviour.waiting_position import ScoreMaps, WaitingPosition
 from attendant.types import Pose2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
@@ -41,8 +41,30 @@ def _draw_map(ax: Any, grid: OccupancyGrid, seats: Sequence[Seat]) -> None:
         ax.add_patch(Polygon(seat.corners_xy(), closed=True, facecolor="saddlebrown", alpha=0.5, edgecolor="k"))
 
 
-def _draw_pose(ax: Any, pose: Pose2D, color: str, marker: str, size: float, label: str | None) -> None:
-    ax.plot([pose.x_m], [pose.y_m], marker=marker, color=color, markersize=size, linestyle="none", label=label)
+def _draw_pose(
+    ax: Any,
+    pose: Pose2D,
+    color: str,
+    marker: str,
+    size: float,
+    label: str | None,
+    hollow: bool = False,
+    zorder: float = 4,
+) -> None:
+    """A marker at ``pose`` (``hollow``: an outline, to see what lies under it) and a 0.3 m heading arrow."""
+    face = "none" if hollow else color
+    ax.plot(
+        [pose.x_m],
+        [pose.y_m],
+        marker=marker,
+        color=color,
+        mfc=face,
+        mew=2.0,
+        ms=size,
+        ls="none",
+        label=label,
+        zorder=zorder,
+    )
     ax.arrow(
         pose.x_m,
         pose.y_m,
@@ -52,18 +74,20 @@ def _draw_pose(ax: Any, pose: Pose2D, color: str, marker: str, size: float, labe
         width=0.01,
         head_width=0.08,
         length_includes_head=True,
+        zorder=zorder,
     )
 
 
 def _draw_people(
     ax: Any, target: Pose2D, others: Sequence[Pose2D], robot: Pose2D, chosen: WaitingPosition | None
 ) -> None:
-    _draw_pose(ax, robot, ROBOT, "^", 9, "robot")
-    _draw_pose(ax, target, TARGET, "o", 8, "target")
-    for k, p in enumerate(others):
-        ax.plot([p.x_m], [p.y_m], "o", color=OTHER, markersize=8, label="others" if k == 0 else None)
+    """The robot, the target and the others over the waiting position: a large hollow ring, under them."""
     if chosen is not None and chosen.found:
-        _draw_pose(ax, chosen.pose, CHOSEN, "o", 8, "waiting position")
+        _draw_pose(ax, chosen.pose, CHOSEN, "o", 14, "waiting position", hollow=True, zorder=4)
+    _draw_pose(ax, robot, ROBOT, "^", 9, "robot", zorder=5)
+    _draw_pose(ax, target, TARGET, "o", 8, "target", zorder=5)
+    for k, p in enumerate(others):
+        ax.plot([p.x_m], [p.y_m], "o", color=OTHER, markersize=8, label="others" if k == 0 else None, zorder=5)
 
 
 def _view(ax: Any, centre: Pose2D, half_m: float, extent_m: tuple[float, float, float, float]) -> None:
@@ -102,13 +126,47 @@ def plot_score_maps(
     """Fig. 6: (a) the scene, (b) ``f_ob``, (c) ``f_pos``, (d) ``f_sd``, (e) the total and the choice.
 
     Panels (b)-(e) show the ``view_half_m`` (m) square around the target; panel (a) the whole
-    searched window (with the robot). Returns the written path.
+    searched window (with the robot). Returns the written path (:func:`score_maps_figure`).
     """
     out = Path(path)
+    fig = score_maps_figure(result, grid, seats, target, others, robot, title, view_half_m)
+    fig.savefig(out, dpi=90)
+    return out
+
+
+def _total_ticks(bar: Any, best: float) -> None:
+    """Five ticks from 0 to ``best``, the top of the total's scale, two decimals each."""
+    ticks = np.linspace(0.0, best, 5)
+    bar.set_ticks(ticks.tolist(), labels=[f"{t:.2f}" for t in ticks])
+
+
+def total_scale(maps: ScoreMaps) -> float:
+    """The top of the total's colour scale: the best candidate's score (the data's own maximum)."""
+    best = float(maps.total[maps.candidates].max()) if maps.candidates.any() else 0.0
+    return best if best > 0.0 else 1e-9
+
+
+def score_maps_figure(
+    result: WaitingPosition,
+    grid: OccupancyGrid,
+    seats: Sequence[Seat],
+    target: Pose2D,
+    others: Sequence[Pose2D],
+    robot: Pose2D,
+    title: str = "",
+    view_half_m: float = 2.5,
+) -> Figure:
+    """The figure of :func:`plot_score_maps`; the panels' axes have gids ``scene``, ``f_ob``, ``f_pos``, ``f_sd``, ``total``.
+
+    The factors are drawn on their own fixed scale, 0 to 1; the total on 0 to its largest
+    value over the candidates (a product of three factors rarely reaches 1), and its colour
+    bar says so, with that value. The colour bars' axes have gids ``colorbar-NAME``.
+    """
     fig = Figure(figsize=(15, 9.5))
     axes = fig.subplots(2, 3)
     flat = axes.ravel()
     ax = flat[0]
+    ax.set_gid("scene")
     _draw_map(ax, grid, seats)
     _draw_people(ax, target, others, robot, result)
     maps = result.maps
@@ -119,28 +177,39 @@ def plot_score_maps(
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title("(a) scene: the searched window")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=7, ncols=4, frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, ncols=4, frameon=False)
     if maps is not None:
+        best = total_scale(maps)
         panels = [
-            ("(b) f_ob: far from obstacles", maps.f_ob),
-            ("(c) f_pos: distance and angle to the target", maps.f_pos),
-            ("(d) f_sd: social distance to the others", maps.f_sd),
-            ("(e) total (grey: not a candidate)", maps.total),
+            ("f_ob", "(b) f_ob: far from obstacles", maps.f_ob),
+            ("f_pos", "(c) f_pos: distance and angle to the target", maps.f_pos),
+            ("f_sd", "(d) f_sd: social distance to the others", maps.f_sd),
+            ("total", "(e) total = f_ob f_pos f_sd\ngrey: not a candidate", maps.total),
         ]
-        for ax, (name, values) in zip(flat[1:5], panels, strict=True):
-            shown = np.ma.masked_where(~maps.candidates, values) if name.startswith("(e)") else values
+        for ax, (key, name, values) in zip(flat[1:5], panels, strict=True):
+            ax.set_gid(key)
+            total = key == "total"
+            shown = np.ma.masked_where(~maps.candidates, values) if total else values
             cmap = matplotlib.colormaps["viridis"].with_extremes(bad="lightgrey")
             image = ax.imshow(
-                shown, origin="lower", extent=maps.extent_m, cmap=cmap, vmin=0.0, vmax=max(1e-9, float(values.max()))
+                shown, origin="lower", extent=maps.extent_m, cmap=cmap, vmin=0.0, vmax=best if total else 1.0
             )
             bar = fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
-            bar.set_label("score (1 = best)" if name.startswith("(e)") else "factor (0-1)", fontsize=8)
+            bar.ax.set_gid(f"colorbar-{key}")
+            if total:
+                _total_ticks(bar, best)
+            label = (
+                f"total: 0 to {best:.2f}, the best candidate here\n(scaled to it; a perfect cell would be 1)"
+                if total
+                else "factor: 0 to 1 (1 = best)"
+            )
+            bar.set_label(label, fontsize=9)
             for seat in seats:
                 ax.add_patch(Polygon(seat.corners_xy(), closed=True, fill=False, edgecolor="w", linewidth=1.0))
-            _draw_people(ax, target, others, robot, result if name.startswith("(e)") else None)
+            _draw_people(ax, target, others, robot, result if total else None)
             ax.add_patch(Circle((target.x_m, target.y_m), 0.5, fill=False, edgecolor="w", linestyle=":"))  # d_g
             _view(ax, target, view_half_m, maps.extent_m)
-            ax.set_title(name)
+            ax.set_title(name, fontsize=11)
     ax = flat[5]
     ax.axis("off")
     lines = [f"found: {'yes' if result.found else 'no (hold)'}", f"score: {result.score:.3f}"]
@@ -151,12 +220,12 @@ def plot_score_maps(
     lines.append("")
     lines.extend(_wrap(result.reason, 48))
     lines += ["", "dotted circle: 0.5 m (d_g) around the target", "(e): candidates are free, reachable cells"]
-    lines += ["that see the target; grey cells are not"]
+    lines += ["that see the target; grey cells are not.", "Its colours run from 0 to the best candidate's"]
+    lines += ["score (the factors' from 0 to 1)."]
     ax.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=10)
     fig.suptitle(title or "waiting position (Eq. 1-4)")
     fig.tight_layout()
-    fig.savefig(out, dpi=90)
-    return out
+    return fig
 
 
 def _wrap(text: str, width: int) -> list[str]:
@@ -176,7 +245,8 @@ def plot_waiting_overview(path: str | Path, scenes: Sequence[WaitingScene], view
     """Fig. 9: the chosen waiting position in each scene, over its total score (one panel each).
 
     Each panel shows the ``view_half_m`` (m) square around the target; a robot outside it is
-    drawn at the panel's edge, with its distance. Returns the written path.
+    drawn at the panel's edge, with its distance. The total's colour scale runs from 0 to the
+    best candidate's score, as its colour bar says. Returns the written path.
     """
     out = Path(path)
     n = len(scenes)
@@ -190,7 +260,11 @@ def plot_waiting_overview(path: str | Path, scenes: Sequence[WaitingScene], view
         maps = scene.result.maps
         if maps is not None and maps.candidates.any():
             shown = np.ma.masked_where(~maps.candidates, maps.total)
-            ax.imshow(shown, origin="lower", extent=maps.extent_m, cmap=cmap, alpha=0.8, vmin=0.0)
+            best = total_scale(maps)
+            image = ax.imshow(shown, origin="lower", extent=maps.extent_m, cmap=cmap, alpha=0.8, vmin=0.0, vmax=best)
+            bar = fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+            _total_ticks(bar, best)
+            bar.set_label(f"total score: 0 to {best:.2f}, the best candidate here", fontsize=9)
         target = scene.target
         gx0, gx1, gy0, gy1 = scene.grid.extent_m
         x_lo, x_hi = max(gx0, target.x_m - view_half_m), min(gx1, target.x_m + view_half_m)
