@@ -22,7 +22,18 @@ CONFIG = Path(__file__).resolve().parents[2] / "config" / "cyclonedds-loopback.x
 def test_a_simulator_killed_mid_recording_is_recovered_whole(tmp_path: Path) -> None:
     rec, fixed = tmp_path / "k1", tmp_path / "k1fixed"
     env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
-    cmd = [sys.executable, "-m", "attendant.cli", "ros2", "sim", "scenario1", "--rate-factor", "2"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "attendant.cli",
+        "ros2",
+        "sim",
+        "scenario1",
+        "--rate-factor",
+        "2",
+        "--wait-for-attendant",
+        "0",
+    ]
     cmd += ["--domain-id", str(free_domain()), "--record", str(rec)]
     sim = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     mcap = rec / "k1_0.mcap"

@@ -118,6 +118,7 @@ def test_ros2_sim_stops_on_a_signal_with_its_summary_and_a_complete_recording(tm
 
     bag = tmp_path / "sim_rec"
     cmd = [sys.executable, "-m", "attendant.cli", "ros2", "sim", "scenario1", "--duration", "30", "--json"]
+    cmd += ["--wait-for-attendant", "0"]  # nothing answers: start at once
     cmd += ["--domain-id", str(free_domain()), "--record", str(bag)]
     env = {**os.environ, "CYCLONEDDS_URI": CONFIG.as_uri()}
     ignore = lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)  # noqa: E731 (as a background job of a script)

@@ -1,5 +1,6 @@
 """Replaying bags through a stack: frames grouped across scanners, mounts from tf_static, outputs recorded."""
 
+import math
 import os
 from pathlib import Path
 
@@ -112,3 +113,84 @@ def test_replay_and_recover_commands(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert "cannot import nomodule" in capsys.readouterr().err
     assert main(["replay", str(bag), "--scenario", "scenario1", "--mount", "front=1,2"]) == 2
     assert "FRAME=X,Y,YAW_DEG,HEIGHT" in capsys.readouterr().err
+
+
+def _sim_recording(path: Path, frames: int, seats: bool) -> None:
+    """A recording as `demo --record` writes one (map, four scans, odometry, outputs), with `/seats` if asked."""
+    from attendant.io.recording import RunRecorder
+    from attendant.io.ros2.seats import seats_to_ros
+    from attendant.sim import SimEnv
+    from attendant.world.scenario import load_scenario, resolve_scenario
+
+    scenario = load_scenario(resolve_scenario("scenario1"))
+    env = SimEnv(scenario)
+    obs = env.reset(0)
+    run = RunRecorder(McapRecorder.open(path))
+    run.map(scenario.grid)
+    if seats:
+        run.recorder.write("seats", seats_to_ros(scenario.seats, cv.rosbags_family()), 0, QosProfile.LATCHED)
+    for _ in range(frames):
+        run.frame(obs.stamp_s, obs.scans, obs.odometry, StackOutput(Twist2D()))
+        obs, _ = env.step(Twist2D())
+    run.recorder.close()
+
+
+def test_the_map_check_finds_the_robot_in_its_map_and_refuses_another_map() -> None:
+    from attendant.io.ros2.map_check import check_map
+    from attendant.sim import SimEnv
+    from attendant.world.grid import OccupancyGrid
+    from attendant.world.scenario import load_scenario, resolve_scenario
+
+    scenario = load_scenario(resolve_scenario("scenario1"))
+    obs = SimEnv(scenario).reset(0)
+    start = scenario.robot_start
+    good = check_map(scenario.grid, obs.scans, hint=start)
+    assert good.matches and good.fraction > 0.9 and good.through < 0.02 and not good.ambiguous
+    assert good.pose is not None and math.hypot(good.pose.x_m - start.x_m, good.pose.y_m - start.y_m) < 0.15
+    assert abs(good.pose.yaw_rad - start.yaw_rad) < math.radians(4) and good.hint_fraction > 0.9
+    # a 10 m x 10 m room with one wall across: no pose explains the corridor's scans
+    room = np.zeros((200, 200), dtype=np.int8)
+    room[[0, -1], :] = room[:, [0, -1]] = 100
+    room[100, 20:120] = 100
+    bad = check_map(OccupancyGrid(room, 0.05), obs.scans)
+    assert not bad.matches and (bad.fraction < 0.8 or bad.through > 0.05)
+    assert bad.as_dict()["matches"] is False
+
+
+def test_a_project_recording_replays_without_flags_and_the_summary_says_what_the_stack_did(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], caplog: pytest.LogCaptureFixture
+) -> None:
+    import json
+
+    from attendant.cli import main
+    from attendant.world.grid import OccupancyGrid, save_map
+
+    bag = tmp_path / "trial"
+    _sim_recording(bag, 80, seats=True)
+    assert main(["replay", str(bag), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["scan_topics"] == ["/scan/front_shin", "/scan/rear_shin", "/scan/front_waist", "/scan/rear_waist"]
+    assert result["odom_topic"] == "/odom" and result["map"]["source"] == f"{bag} /map"
+    check = result["map"]["check"]
+    assert check["matches"] is True and check["endpoint_fraction_near_occupied"] > 0.9
+    assert result["seats"] == {"source": f"{bag} /seats", "count": 1}
+    assert result["initial_pose"]["source"] == "map check"
+    assert result["frames"] == 80 and result["scans"] == 320 and result["duration_s"] == pytest.approx(1.975)
+    assert sum(result["states"].values()) == 80 and result["state_changes"][0] == [0.0, "initial"]
+    assert result["tracks"]["max_at_once"] >= 1 and result["tracks"]["frames_with_tracks"] > 40
+    assert result["commands"]["moving"] + result["commands"]["stopped"] == 80
+    assert sum(result["lock_states"].values()) == 80 and result["target_locked_fraction"] > 0.5
+    # Another map: replayed, with a warning that it does not match the scans.
+    room = np.zeros((200, 200), dtype=np.int8)
+    room[[0, -1], :] = room[:, [0, -1]] = 100
+    save_map(OccupancyGrid(room, 0.05), tmp_path / "room.yaml")
+    with caplog.at_level("WARNING", logger="attendant.replay"):
+        assert main(["replay", str(bag), "--map", str(tmp_path / "room.yaml"), "--json"]) == 0
+    other = json.loads(capsys.readouterr().out)
+    assert other["map"]["check"]["matches"] is False and other["initial_pose"]["source"] == "none (global localisation)"
+    assert "does not match the scans" in caplog.text
+    # A recording without /map and without --map or --scenario: a clear error.
+    bare = tmp_path / "bare"
+    _bag(bare, 3)
+    assert main(["replay", str(bare)]) == 2
+    assert "the bag has no /map; give --map MAP.yaml or --scenario S" in capsys.readouterr().err

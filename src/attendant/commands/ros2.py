@@ -43,6 +43,14 @@ def _add_sim(parser: argparse.ArgumentParser) -> None:
         help="wait up to S wall seconds for subscribers of the scans, odom, map and tf_static before starting",
     )
     parser.add_argument(
+        "--wait-for-attendant",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="hold the scenario at t=0, its first frame sent again every step, until a command answers it "
+        "(the attendant's stack ran), at most S wall seconds (default 30; 0: start at once)",
+    )
+    parser.add_argument(
         "--cmd-timeout",
         type=float,
         default=0.5,
@@ -65,6 +73,9 @@ def _run_sim(args: argparse.Namespace) -> int:
     from attendant.io.ros2.sim_node import SimNode, SimNodeConfig
 
     scenario = load_scenario(args.scenario)
+    wait = args.wait_for_attendant
+    if not (wait >= 0 and wait < float("inf")):
+        raise AttendantError(f"--wait-for-attendant must be a finite number >= 0, got {wait}")
     try:
         config = SimNodeConfig(
             rate_factor=args.rate_factor,
@@ -72,6 +83,8 @@ def _run_sim(args: argparse.Namespace) -> int:
             duration_s=args.duration,
             map_tf=not args.no_map_tf,
             cmd_timeout_s=args.cmd_timeout,
+            hold_start=wait > 0,
+            first_answer_timeout_s=wait if wait > 0 else args.cmd_timeout,
         )
     except ValueError as exc:
         raise AttendantError(str(exc)) from None
@@ -111,7 +124,8 @@ def _add_run(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenario",
         default=None,
-        help="scenario YAML or shipped name giving the registered seats (and the map if none is published)",
+        help="scenario YAML or shipped name giving the registered seats and the map now (default: both from the "
+        "graph, /seats and /map, as ros2 sim publishes them)",
     )
     parser.add_argument(
         "--scan-topic",
@@ -176,7 +190,7 @@ def _run_run(args: argparse.Namespace) -> int:
     node = AttendantNode(
         graph,
         factory,
-        seats=scenario.seats if scenario is not None else (),
+        seats=scenario.seats if scenario is not None else None,
         stack_config=args.config,
         config=config,
         recorder=recorder,

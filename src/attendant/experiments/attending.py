@@ -363,6 +363,7 @@ def summarise(
         "by_construction": dict(BY_CONSTRUCTION),
         "contacts_robot_at_fault": int(sum(r.measures.get("contacts_robot_at_fault", 0.0) for r in results)),
         "contacts_person_into_robot": int(sum(r.measures.get("contacts_person_into_robot", 0.0) for r in results)),
+        "contacts_with_aware_people": int(sum(r.measures.get("contacts_with_aware_people", 0.0) for r in results)),
         "trials": len(results),
         "outcomes": outcomes,
         "follow_distance_m_median": _median([r.follow_distance_m for r in results]),

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.types import FloatArray, HumanState, wrap_angles
+from attendant.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,9 @@ class MetricsConfig:
     fingertip, about 0.65-0.75 m in anthropometric tables: the lower end, and half the shoulder
     breadth); both scale with the simulated person's ``body_scale``. ``robot_radius_m`` is the
     robot's footprint: its screen is reachable when the person's hand reaches its edge.
+    ``comfort_m`` is the simulated people's own comfort model: the centre distance at which a
+    robot-aware person starts to steer away from the robot (its footprint 0.3 m, the comfort
+    margin 0.4 m of :class:`attendant.sim.social.SocialConfig`, a torso's half-width 0.225 m).
     """
 
     intimate_m: float = 0.45
@@ -49,11 +53,10 @@ class MetricsConfig:
     arm_length_m: float = 0.65
     shoulder_half_width_m: float = 0.2
     robot_radius_m: float = 0.3
+    comfort_m: float = 0.925
 
     def __post_init__(self) -> None:
-        for name, value in vars(self).items():
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+        require_positive(self, *vars(self))
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,6 +99,7 @@ MEASURES: dict[str, tuple[str, str]] = {
     "min_distance_to_others_m": ("awareness", "higher"),
     "social_time_s": ("awareness", "lower"),
     "others_intimate_time_s": ("awareness", "lower"),
+    "others_comfort_time_s": ("awareness", "lower"),
     "min_clearance_m": ("awareness", "higher"),
     "collisions": ("safety", "lower"),
     "path_length_m": ("efficiency", "lower"),
@@ -142,6 +146,10 @@ def measure_definitions(cfg: MetricsConfig | None = None) -> dict[str, str]:
         "social_time_s": f"time (s) within {c.social_m:g} m of another person",
         "others_intimate_time_s": (
             f"time (s) within {c.intimate_m:g} m, Hall's intimate zone, of another person (a reference the policy does not use)"
+        ),
+        "others_comfort_time_s": (
+            f"time (s) within {c.comfort_m:g} m of another person, where the simulated people's own comfort "
+            "model starts to steer them away from the robot (a reference the policy does not use)"
         ),
         "min_clearance_m": (
             "the smallest gap (m) between the robot's footprint and the map or a seat over the whole trial, "
@@ -232,10 +240,12 @@ def trial_measures(log: TrialLog, cfg: MetricsConfig | None = None) -> dict[str,
         out["min_distance_to_others_m"] = float(d_others.min())
         out["social_time_s"] = float(np.sum(dt[d_others < cfg.social_m]))
         out["others_intimate_time_s"] = float(np.sum(dt[d_others < cfg.intimate_m]))
+        out["others_comfort_time_s"] = float(np.sum(dt[d_others < cfg.comfort_m]))
     else:
         out["min_distance_to_others_m"] = math.nan
         out["social_time_s"] = 0.0
         out["others_intimate_time_s"] = 0.0
+        out["others_comfort_time_s"] = 0.0
     out["min_clearance_m"] = float(np.min(log.clearance_m)) if log.clearance_m.size else math.nan
     starts = np.diff(log.collided.astype(np.int8), prepend=0) > 0
     out["collisions"] = float(np.count_nonzero(starts))

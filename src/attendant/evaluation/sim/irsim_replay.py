@@ -41,6 +41,31 @@ class IrsimWorld:
     heights: tuple[float, ...] | None
 
 
+def _import_irsim() -> Any:
+    """Import IR-SIM with matplotlib's headless backend, ``Agg``.
+
+    IR-SIM's import calls ``matplotlib.use`` for TkAgg, then Qt5Agg, then Agg, and prints
+    each failure ("Failed to use 'TkAgg' backend ...") on a machine without a display. It
+    draws nothing here (``display=False``), so every backend it asks for during its import
+    is answered with ``Agg``, selected first; its other console output goes to stderr.
+    """
+    import matplotlib
+
+    use = matplotlib.use
+    use("Agg")
+
+    def headless(backend: str, force: bool = True) -> None:
+        use("Agg", force=force)
+
+    matplotlib.use = headless  # only while IR-SIM is imported
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            import irsim
+    finally:
+        matplotlib.use = use
+    return irsim
+
+
 def make_irsim_world(
     scenario: Scenario,
     recording: Recording,
@@ -52,9 +77,7 @@ def make_irsim_world(
     noise: bool = True,
 ) -> IrsimWorld:
     """Build one IR-SIM world (see :func:`irsim_world_doc`); IR-SIM's console chatter goes to stderr."""
-    with contextlib.redirect_stdout(sys.stderr):  # its import probes matplotlib backends on stdout
-        import irsim
-
+    irsim = _import_irsim()
     heights = tuple(sorted({s.height_m for s in scanners})) if split else None
     doc = irsim_world_doc(scenario, recording, scanners, map_as, folder, step_s, heights, noise)
     path = folder / f"world_{map_as}_{'_'.join(s.name for s in scanners)}.yaml"

@@ -6,6 +6,8 @@ topic               type                        QoS          direction
 ``scan/<name>``     sensor_msgs/LaserScan       sensor data  in, one per scanner (``scan_topics``)
 ``odom``            nav_msgs/Odometry           sensor data  in
 ``map``             nav_msgs/OccupancyGrid      latched      in (the stack is built when it arrives)
+``seats``           std_msgs/String (JSON)      latched      in: the registered seats, unless given
+                                                             (:mod:`~attendant.io.ros2.seats`)
 ``tf_static``       tf2_msgs/TFMessage          latched      in: ``base_link`` -> scanner mounts and heights
 ``initialpose``     geometry_msgs/              default      in: restart localisation there (RViz's "2D Pose
                     PoseWithCovarianceStamped                Estimate"; ``map`` frame)
@@ -41,6 +43,13 @@ Time going back on the scans restarts the stack (and localisation at the initial
 only when the odometry went back with them (the simulator or the robot restarted);
 otherwise the monitor keeps the robot stopped until time is past the last frame again.
 
+The stack is built in a background thread (:mod:`~attendant.io.ros2.stack_builder`) when
+a map arrives, again when other seats arrive, and when the stack restarts; until it has
+run a frame, the zero velocity the node publishes carries no frame's stamp (it answers no
+frame, so a simulator holding its first frame waits for the stack). While no target is locked the
+node logs why once a second (``attendant.ros2.target``): no map yet, the stack building,
+no scans, an input fault, or what an :class:`~attendant.io.ros2.stack.Attending` stack says.
+
 The pose estimate, ``robot_pose`` and ``tf`` come from a stack that is
 :class:`~attendant.io.ros2.stack.Localizing` (the default attendant is, through
 :mod:`~attendant.io.ros2.attendant_stack`); the initial pose (``initial_pose``, then any
@@ -56,17 +65,17 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 from cyclonedds.idl import IdlStruct
 
 from attendant.io.recording import McapRecorder
 from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
 from attendant.io.ros2.attendant_node_config import DEFAULT_SCAN_TOPICS, AttendantNodeConfig, AttendantRunSummary
-from attendant.io.ros2.attendant_stack import node_stack
 from attendant.io.ros2.node import Node, NodeConfig
 from attendant.io.ros2.qos import QosProfile
-from attendant.io.ros2.stack import Localizing, Stack, StackFactory
+from attendant.io.ros2.seats import seats_from_ros
+from attendant.io.ros2.stack import Attending, Localizing, StackFactory
+from attendant.io.ros2.stack_builder import StackSlot
 from attendant.safety.watchdog import HealthVerdict, Reaction, SensorHealth
 from attendant.system.output import StackOutput
 from attendant.types import LaserScan, Odometry, Pose2D, Twist2D
@@ -76,6 +85,7 @@ from attendant.world.grid import OccupancyGrid
 __all__ = ["DEFAULT_SCAN_TOPICS", "AttendantNode", "AttendantNodeConfig", "AttendantRunSummary"]
 
 LOG = logging.getLogger("attendant.ros2.attendant")
+TARGET_LOG = logging.getLogger("attendant.ros2.target")
 
 
 @dataclass
@@ -86,13 +96,17 @@ class _Pending:
 
 
 class AttendantNode:
-    """Runs a :class:`Stack` on the DDS graph (single-threaded: call :meth:`spin` or :meth:`run`)."""
+    """Runs a :class:`Stack` on the DDS graph (single-threaded: call :meth:`spin` or :meth:`run`).
+
+    ``seats``: the registered seats (None: those published on ``config.seats_topic``, none
+    until they arrive).
+    """
 
     def __init__(
         self,
         node_config: NodeConfig,
         factory: StackFactory,
-        seats: Sequence[Seat] = (),
+        seats: Sequence[Seat] | None = None,
         stack_config: Path | None = None,
         config: AttendantNodeConfig | None = None,
         recorder: McapRecorder | None = None,
@@ -101,11 +115,17 @@ class AttendantNode:
         self.node = Node(node_config, recorder)
         self.family = msgs.idl_family()
         self.summary = AttendantRunSummary()
-        self._factory = factory
-        self._seats = tuple(seats)
-        self._stack_config = stack_config
-        self._stack: Stack | None = None
-        self._grid: OccupancyGrid | None = None
+        self.slot = StackSlot(
+            factory,
+            stack_config,
+            seats or (),
+            self.summary,
+            self.config.initial_pose,
+            self.node.resolve(self.config.seats_topic),
+        )
+        self._target_missing = False
+        self._recorded_s: dict[str, float] = {}
+        self._target_warned_s = -math.inf
         self._mounts: dict[str, tuple[Pose2D, float]] = {}
         self._pending: dict[str, _Pending] = {}
         self._heard_s: dict[str, float] = {}
@@ -119,9 +139,6 @@ class AttendantNode:
         self._heard_stamp_s = -math.inf
         self._cmd_handed_s = -math.inf
         self._cmd_sent_s = -math.inf
-        self._initial: tuple[Pose2D, float | None, float | None] | None = None
-        if self.config.initial_pose is not None:
-            self._initial = (self.config.initial_pose, None, None)
         c = self.config
         self._cmd_pub = self.node.publisher(c.cmd_topic, msgs.Twist)
         self._people_pub = self.node.publisher(c.people_topic, msgs.PoseArray)
@@ -131,6 +148,8 @@ class AttendantNode:
         self._tf_pub = self.node.publisher(c.tf_topic, msgs.TFMessage, QosProfile.TF) if c.publish_tf else None
         self.node.subscribe(c.initial_pose_topic, msgs.PoseWithCovarianceStamped, self._on_initial_pose)
         self.node.subscribe(c.map_topic, msgs.OccupancyGrid, self._on_map, QosProfile.LATCHED)
+        if seats is None:
+            self.node.subscribe(c.seats_topic, msgs.String, self._on_seats, QosProfile.LATCHED)
         self.node.subscribe("tf_static", msgs.TFMessage, self._on_tf_static, QosProfile.LATCHED)
         self.node.subscribe(c.odom_topic, msgs.Odometry, self._on_odom, QosProfile.SENSOR_DATA)
         for topic in c.scan_topics:
@@ -139,13 +158,16 @@ class AttendantNode:
     # --- inputs ------------------------------------------------------------------------
 
     def _record(self, topic: str, ros_type: str, stamp_s: float, msg: IdlStruct, qos: QosProfile) -> None:
-        if self.node.recorder is not None:
-            self.node.recorder.write_cdr(self.node.resolve(topic), ros_type, round(stamp_s * 1e9), msg.serialize(), qos)
+        """Record an input once per stamp and topic (a frame a simulator holding its start sends again, once)."""
+        if self.node.recorder is None or self._recorded_s.get(topic) == stamp_s:
+            return
+        self._recorded_s[topic] = stamp_s
+        self.node.recorder.write_cdr(self.node.resolve(topic), ros_type, round(stamp_s * 1e9), msg.serialize(), qos)
 
     def _on_map(self, msg: msgs.OccupancyGrid) -> None:
         grid = cv.occupancy_grid_from_ros(msg)
-        if self._grid is None or not _same_grid(grid, self._grid):
-            self.set_map(grid)
+        if self.slot.want_map(grid):
+            LOG.info("map of %dx%d cells received: building the stack", grid.width, grid.height)
         self._record(
             self.config.map_topic,
             "nav_msgs/msg/OccupancyGrid",
@@ -154,36 +176,20 @@ class AttendantNode:
             QosProfile.LATCHED,
         )
 
-    def set_map(self, grid: OccupancyGrid) -> None:
-        """Build the stack for ``grid`` (a new map replaces the stack)."""
-        replacing = self._stack is not None
-        self._grid = grid
-        self._stack = node_stack(self._factory(grid, self._seats, self._stack_config))
-        LOG.info(
-            "%s stack for a %dx%d map at %.3f m/cell with %d seats",
-            "rebuilt the" if replacing else "built the",
-            grid.width,
-            grid.height,
-            grid.resolution_m,
-            len(self._seats),
-        )
-        if self._initial is not None:
-            self._relocalize()
+    def _on_seats(self, msg: msgs.String) -> None:
+        seats = seats_from_ros(msg, self.config.map_frame)
+        self._record(self.config.seats_topic, "std_msgs/msg/String", 0.0, msg, QosProfile.LATCHED)
+        if self.slot.want_seats(seats):
+            LOG.info("%d registered seats received on /%s", len(seats), self.node.resolve(self.config.seats_topic))
 
-    def _relocalize(self) -> None:
-        assert self._initial is not None
-        pose, std_xy, std_yaw = self._initial
-        if self._stack is None:
-            return
-        if not isinstance(self._stack, Localizing):
-            LOG.warning("the stack does not localise itself: initial pose %s ignored", pose)
-            return
-        try:
-            self._stack.relocalize(pose, std_xy, std_yaw)
-        except ValueError as exc:
-            LOG.warning("initial pose %s not taken: %s", pose, exc)
-            return
-        LOG.info("localisation restarted at x=%.3f m, y=%.3f m, yaw=%.3f rad", pose.x_m, pose.y_m, pose.yaw_rad)
+    def set_map(self, grid: OccupancyGrid) -> None:
+        """Build the stack for ``grid`` now, in this thread (a new map replaces the stack)."""
+        self.slot.set_map(grid)
+
+    def _poll_build(self) -> None:
+        error = self.slot.poll()
+        if error is not None:
+            self._stop(f"the stack could not be built: {error}", self._last_stamp_s, "stack build failed")
 
     def _on_initial_pose(self, msg: msgs.PoseWithCovarianceStamped) -> None:
         frame = str(msg.header.frame_id).strip("/")
@@ -191,12 +197,9 @@ class AttendantNode:
             raise ValueError(f"initial pose is in frame {frame!r}, not {self.config.map_frame!r}")
         pose, cov = cv.pose_with_covariance_stamped_from_ros(msg)
         var_xy, var_yaw = max(cov[0, 0], cov[1, 1]), cov[2, 2]
-        self._initial = (
-            pose,
-            math.sqrt(var_xy) if var_xy > 0 else None,
-            math.sqrt(var_yaw) if var_yaw > 0 else None,
+        self.slot.set_initial(
+            pose, math.sqrt(var_xy) if var_xy > 0 else None, math.sqrt(var_yaw) if var_yaw > 0 else None
         )
-        self._relocalize()
 
     def _on_tf_static(self, msg: msgs.TFMessage) -> None:
         for tf in cv.tf_message_from_ros(msg):
@@ -244,9 +247,12 @@ class AttendantNode:
     def _stop(self, reason: str, stamp_s: float, kind: str | None = None, logged: bool = False) -> None:
         """Command zero velocity; log ``reason`` when the fault (``kind``, default the reason) begins.
 
-        ``logged``: the sensor-health monitor has already said it.
+        ``logged``: the sensor-health monitor has already said it. The zero answers the
+        frame of ``stamp_s`` once the stack has run a frame, not before (a simulator holding
+        its first frame waits for the stack, not for a stop).
         """
-        self._publish_cmd(Twist2D(), stamp_s)
+        ran = self.slot.stack is not None and math.isfinite(self._last_stamp_s)
+        self._publish_cmd(Twist2D(), stamp_s, ran)
         self.summary.stop_commands += 1
         key = kind or reason
         if self._stopped_for != key:
@@ -255,11 +261,12 @@ class AttendantNode:
             self._stopped_for = key
             self.summary.faults[key] = self.summary.faults.get(key, 0) + 1
 
-    def _publish_cmd(self, cmd: Twist2D, stamp_s: float) -> None:
+    def _publish_cmd(self, cmd: Twist2D, stamp_s: float, answers: bool = True) -> None:
+        """Publish ``cmd``; its DDS source timestamp is the frame's stamp if it ``answers`` it, else the wall clock."""
         ns = round(stamp_s * 1e9) if math.isfinite(stamp_s) and stamp_s >= 0 else 0
         msg = cv.twist_to_ros(cmd, self.family)
         self._cmd_handed_s = time.monotonic()
-        self._cmd_pub.publish(msg, ns, source_ns=ns)
+        self._cmd_pub.publish(msg, ns, source_ns=ns if answers else None)
 
     def _silence(self, now: float) -> HealthVerdict | None:
         """A stop for inputs that fail between frames (None: scans and odometry are arriving and agree).
@@ -299,8 +306,8 @@ class AttendantNode:
         if silent is None:
             return False
         if now - self._cmd_handed_s >= self.config.stop_period_s:
-            stamp = self._last_stamp_s if math.isfinite(self._last_stamp_s) else self._heard_stamp_s
-            self._silent_stop(silent, stamp)
+            ran = math.isfinite(self._last_stamp_s)
+            self._silent_stop(silent, self._last_stamp_s if ran else self._heard_stamp_s)
         return True
 
     def _is_fresh(self, scan: LaserScan) -> bool:
@@ -343,8 +350,12 @@ class AttendantNode:
         stamp = max((s.stamp_s for s in scans if math.isfinite(s.stamp_s)), default=math.nan)
         if stamp < self._last_stamp_s:
             self._restart_if_clock_reset(stamp)
-        if self._stack is None:
-            self._stop(f"no map on /{self.node.resolve(c.map_topic)} yet", stamp, "no map")
+        stack = self.slot.stack
+        if stack is None:
+            if self.slot.builder.building:
+                self._stop("building the stack for the map", stamp, "building the stack")
+            else:
+                self._stop(f"no map on /{self.node.resolve(c.map_topic)} yet", stamp, "no map")
             return False
         silent = self._silence(now)
         if silent is not None:
@@ -358,7 +369,7 @@ class AttendantNode:
         odom = self._odom
         t_stack = time.monotonic()
         try:
-            out = self._stack.step(scans, odom, stamp)
+            out = stack.step(scans, odom, stamp)
         except Exception:
             # The stack is someone else's code: whatever it raises, the robot must stop.
             self.summary.stack_errors += 1
@@ -369,6 +380,8 @@ class AttendantNode:
         self._publish(out, stamp, odom)
         s = self.summary
         s.frames += 1
+        if isinstance(stack, Attending) and stack.target_problem() is not None:
+            s.frames_without_target += 1
         s.latencies_ms.add((self._cmd_handed_s - max(p.received_s for p in frame)) * 1e3)
         s.gather_ms.add((t_stack - min(p.received_s for p in frame)) * 1e3)
         s.stack_ms.add((t_cmd - t_stack) * 1e3)
@@ -386,12 +399,12 @@ class AttendantNode:
         back while the odometry did not are a clock fault: the monitor stops the robot.
         """
         odom = self._odom
-        if self._grid is None or odom is None or abs(odom.stamp_s - stamp_s) > self.config.input_timeout_s:
+        if self.slot.grid is None or odom is None or abs(odom.stamp_s - stamp_s) > self.config.input_timeout_s:
             return
         LOG.warning(
             "scans and odometry went back from %.3f to %.3f s: restarting the stack", self._last_stamp_s, stamp_s
         )
-        self.set_map(self._grid)
+        self.slot.restart()
         self._health = SensorHealth(self.config.health)
         self._last_stamp_s = -math.inf
 
@@ -406,7 +419,7 @@ class AttendantNode:
             self._goal_pub.publish(cv.pose_stamped_to_ros(out.goal, stamp_s, out.frame_id, f), ns, source_ns=ns)
         if out.robot_pose is None:
             return
-        cov = self._stack.pose_covariance() if isinstance(self._stack, Localizing) else None
+        cov = self.slot.stack.pose_covariance() if isinstance(self.slot.stack, Localizing) else None
         pose_msg = cv.pose_with_covariance_stamped_to_ros(out.robot_pose, cov, stamp_s, out.frame_id, f)
         self._pose_pub.publish(pose_msg, ns, source_ns=ns)
         if self._tf_pub is not None:
@@ -419,8 +432,10 @@ class AttendantNode:
         deadline = time.monotonic() + timeout_s
         while True:
             self.node.spin_once(min(max(deadline - time.monotonic(), 0.0), self.config.frame_window_s / 5))
+            self._poll_build()
             self.step_if_ready()
             self.watch()
+            self._report_target(time.monotonic())
             if time.monotonic() >= deadline:
                 return
 
@@ -438,7 +453,34 @@ class AttendantNode:
 
     def stop_robot(self) -> None:
         """Command zero velocity (on the way out, whatever stopped the node)."""
-        self._publish_cmd(Twist2D(), self._last_stamp_s)
+        self._publish_cmd(Twist2D(), self._last_stamp_s, math.isfinite(self._last_stamp_s))
+
+    def target_problem(self) -> str | None:
+        """Why no target is locked now, for a person to read (None: one is, or the stack does not say)."""
+        c = self.config
+        stack = self.slot.stack
+        if stack is None:
+            if self.slot.builder.building:
+                return f"the stack is being built for the map ({self.slot.builder.building_for_s():.1f} s so far)"
+            return f"no map on /{self.node.resolve(c.map_topic)} yet"
+        if self._first_scan_s is None:
+            return "no scans yet on " + ", ".join(f"/{self.node.resolve(t)}" for t in c.scan_topics)
+        if self._stopped_for is not None:
+            return f"the robot is stopped ({self._stopped_for})"
+        return stack.target_problem() if isinstance(stack, Attending) else None
+
+    def _report_target(self, now: float) -> None:
+        """Log why no target is locked, every ``target_warn_period_s``; once when one is locked again."""
+        problem = self.target_problem()
+        if problem is None:
+            if self._target_missing:
+                TARGET_LOG.info("target locked")
+            self._target_missing = False
+            return
+        self._target_missing = True
+        if now - self._target_warned_s >= self.config.target_warn_period_s:
+            self._target_warned_s = now
+            TARGET_LOG.warning("no target locked: %s", problem)
 
     def finish(self) -> AttendantRunSummary:
         """The run's summary, with the per-topic input timings filled in."""
@@ -448,14 +490,3 @@ class AttendantNode:
     def close(self) -> None:
         """Leave the DDS graph."""
         self.node.close()
-
-
-def _same_grid(a: OccupancyGrid, b: OccupancyGrid) -> bool:
-    """Whether two grids are the same map (resolution compared at float32 precision, as on the wire)."""
-    return (
-        a.data.shape == b.data.shape
-        and math.isclose(a.resolution_m, b.resolution_m, rel_tol=1e-6)
-        and math.isclose(a.origin.x_m, b.origin.x_m, abs_tol=1e-9)
-        and math.isclose(a.origin.y_m, b.origin.y_m, abs_tol=1e-9)
-        and bool(np.array_equal(a.data, b.data))
-    )

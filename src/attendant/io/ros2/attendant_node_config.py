@@ -34,6 +34,9 @@ class AttendantNodeConfig:
             until an ``initialpose`` message arrives).
         publish_tf: publish ``map_frame`` -> ``odom_frame`` on ``tf`` from the pose estimate
             (off when another node, e.g. a simulator or ``amcl``, owns that transform).
+        seats_topic: where the registered seats come from when the node is not given them
+            (:mod:`attendant.io.ros2.seats`; latched, as the simulator node publishes them).
+        target_warn_period_s: while no target is locked, why is logged this often (wall s).
     """
 
     scan_topics: tuple[str, ...] = DEFAULT_SCAN_TOPICS
@@ -44,6 +47,7 @@ class AttendantNodeConfig:
     state_topic: str = "target/state"
     goal_topic: str = "goal"
     initial_pose_topic: str = "initialpose"
+    seats_topic: str = "seats"
     pose_topic: str = "robot_pose"
     tf_topic: str = "tf"
     base_frame: str = "base_link"
@@ -56,12 +60,15 @@ class AttendantNodeConfig:
     stale_after_s: float = 0.1
     stop_period_s: float = 0.025
     max_beams: int = 10_000
+    target_warn_period_s: float = 1.0
     health: WatchdogConfig = field(default_factory=WatchdogConfig)
 
     def __post_init__(self) -> None:
         if not self.scan_topics or len(set(self.scan_topics)) != len(self.scan_topics):
             raise ValueError(f"scan_topics must be unique and non-empty, got {self.scan_topics}")
-        require_positive(self, "frame_window_s", "input_timeout_s", "stale_after_s", "stop_period_s")
+        require_positive(
+            self, "frame_window_s", "input_timeout_s", "stale_after_s", "stop_period_s", "target_warn_period_s"
+        )
         if self.max_beams < 1:
             raise ValueError(f"max_beams must be >= 1, got {self.max_beams}")
         p = self.initial_pose
@@ -82,7 +89,10 @@ class AttendantRunSummary:
     :class:`~attendant.rolling.RollingStats`: memory stays fixed in long runs, medians are
     over the last 4096 frames. ``inputs``: per input topic, the mean take-and-deserialise
     and callback (conversion to the package's types) time per sample. ``faults``: how
-    often each kind of input fault began.
+    often each kind of input fault began. ``frames_without_target``: frames the stack ran
+    with no target locked (a stack that says so: :class:`~attendant.io.ros2.stack.Attending`).
+    ``stack_builds``: stacks built (for a map, new seats or a restart); ``stack_build_s``:
+    the last build's wall time (s); ``seats``: the registered seats of the stack running.
     """
 
     frames: int = 0
@@ -98,6 +108,10 @@ class AttendantRunSummary:
     outputs_ms: RollingStats = field(default_factory=RollingStats)
     inputs: dict[str, dict[str, float | None]] = field(default_factory=dict)
     faults: dict[str, int] = field(default_factory=dict)
+    frames_without_target: int = 0
+    stack_builds: int = 0
+    stack_build_s: float | None = None
+    seats: int | None = None
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready figures (medians in ms)."""
@@ -124,4 +138,8 @@ class AttendantRunSummary:
             },
             "stack_mean_ms": round(mean, 3) if mean is not None else None,
             "inputs": self.inputs,
+            "frames_without_target": self.frames_without_target,
+            "stack_builds": self.stack_builds,
+            "stack_build_s": round(self.stack_build_s, 3) if self.stack_build_s is not None else None,
+            "seats": self.seats,
         }

@@ -5,7 +5,10 @@ adapter runs ``Attendant.cycle`` instead, adds the estimate to the
 :class:`~attendant.system.output.StackOutput`, and is
 :class:`~attendant.io.ros2.stack.Localizing`: an initial pose restarts the Monte Carlo
 localiser around it (``MonteCarloLocalizer.initialize``), as ``/initialpose`` does for
-``amcl``. The node wraps any ``Attendant`` a stack factory returns (:func:`node_stack`).
+``amcl``. It is also :class:`~attendant.io.ros2.stack.Attending`: from the last cycle's
+report it says why no target is locked (nobody tracked; nobody within the lock's reach in
+front of the robot, with the nearest person's distance and bearing; the target lost). The
+node wraps any ``Attendant`` a stack factory returns (:func:`node_stack`).
 """
 
 from __future__ import annotations
@@ -16,8 +19,9 @@ from collections.abc import Sequence
 from attendant.io.ros2.stack import Stack
 from attendant.system.output import StackOutput
 from attendant.system.pipeline import Attendant
+from attendant.system.report import CycleReport
 from attendant.system.stages import MclLocaliser
-from attendant.types import FloatArray, LaserScan, Odometry, Pose2D
+from attendant.types import FloatArray, LaserScan, LockState, Odometry, Pose2D
 
 
 class AttendantStack:
@@ -25,10 +29,43 @@ class AttendantStack:
 
     def __init__(self, attendant: Attendant) -> None:
         self.attendant = attendant
+        self.last: CycleReport | None = None
+        """The report of the last cycle (None before the first)."""
 
     def step(self, scans: Sequence[LaserScan], odometry: Odometry, stamp_s: float) -> StackOutput:
         """One ``Attendant.cycle``; its outputs plus the robot's pose estimate (map frame)."""
-        return self.attendant.cycle(scans, odometry, stamp_s).to_stack_output()
+        self.last = self.attendant.cycle(scans, odometry, stamp_s)
+        return self.last.to_stack_output()
+
+    def target_problem(self) -> str | None:
+        """Why the last cycle had no target locked (None: locked or coasting); distances in m, bearings in deg."""
+        report = self.last
+        if report is None:
+            return "the stack has not run a frame yet"
+        if report.lock in (LockState.LOCKED, LockState.COASTING):
+            return None
+        if report.lock is LockState.LOST:
+            t = report.target
+            where = f" near ({t.x_m:.1f}, {t.y_m:.1f}) m" if t is not None else ""
+            return f"the target was lost{where}; the lock takes it back when a new track appears near its prediction"
+        cfg = self.attendant.config.lock
+        reach = (
+            f"the person to attend must stand within {cfg.acquire_max_distance_m:.1f} m and "
+            f"{math.degrees(cfg.acquire_half_angle_rad):.0f} deg of the robot's heading to be locked"
+        )
+        pose = report.robot_pose
+        measured = [t for t in report.tracks if not t.coasting]
+        if pose is None:
+            return f"the robot is not localised yet; {reach}"
+        if not measured:
+            return f"nobody is tracked; {reach}"
+        to_robot = pose.inverse()
+        local = [to_robot.compose(Pose2D(t.x_m, t.y_m)) for t in measured]
+        near = min(local, key=lambda p: math.hypot(p.x_m, p.y_m))
+        return (
+            f"{len(measured)} tracked, the nearest {math.hypot(near.x_m, near.y_m):.1f} m away at "
+            f"{math.degrees(math.atan2(near.y_m, near.x_m)):+.0f} deg; {reach}"
+        )
 
     def relocalize(self, pose: Pose2D, std_xy_m: float | None, std_yaw_rad: float | None) -> None:
         """Spread the localiser's particles around ``pose`` (spreads in m and rad; None: its defaults).

@@ -182,18 +182,19 @@ class Publisher(Generic[T]):
         self._writer = writer
         self._recorder = recorder
 
-    def publish(self, msg: T, record_ns: int | None = None, source_ns: int | None = None) -> None:
+    def publish(self, msg: T, record_ns: int | None = None, source_ns: int | None = None, record: bool = True) -> None:
         """Send ``msg``; record it at ``record_ns`` (default: now, ns since the epoch) when recording.
 
         ``source_ns`` sets the sample's DDS source timestamp (default: now); the attendant
         stamps its per-frame outputs with the frame's time, so that a reader can tell
-        which frame a command answers (``sample_info.source_timestamp``).
+        which frame a command answers (``sample_info.source_timestamp``). ``record``
+        False: not recorded (a message sent again).
         """
         if source_ns is None:
             self._writer.write(msg)
         else:
             self._writer.write(msg, timestamp=max(0, source_ns))
-        if self._recorder is not None:
+        if self._recorder is not None and record:
             stamp = time.time_ns() if record_ns is None else record_ns
             self._recorder.write_cdr(self.topic, self.ros_type, stamp, msg.serialize(), self.profile)
 

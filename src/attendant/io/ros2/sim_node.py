@@ -12,6 +12,8 @@ topic                        type                        QoS          content
                                                                       off with ``map_tf=False``)
 ``tf_static``                tf2_msgs/TFMessage          latched      ``base_link`` -> each scanner (z = height)
 ``map``                      nav_msgs/OccupancyGrid      latched      the scenario's map, once
+``seats``                    std_msgs/String (JSON)      latched      the registered seats, once
+                                                                      (:mod:`~attendant.io.ros2.seats`)
 ``ground_truth/people``      geometry_msgs/PoseArray     default      every person's true pose (``map``)
 ``ground_truth/target``      geometry_msgs/PoseStamped   default      the target's true pose
 ``ground_truth/robot``       geometry_msgs/PoseStamped   default      the robot's true pose
@@ -23,6 +25,13 @@ at each step; a command older than ``cmd_timeout_s`` (or none) stops the robot. 
 runs at ``rate_factor`` times real time, or in lockstep: each step waits for the
 command answering the last frame (its DDS source timestamp is the frame's stamp), at
 most ``cmd_timeout_s`` of wall time, and answers to earlier frames are dropped.
+
+The first frame waits for its answer (at most ``first_answer_timeout_s`` of wall time)
+in lockstep, and in real time too with ``hold_start``: the scenario's people stand still
+until the attendant's stack has run, however late it was started or however long it
+took to build. Meanwhile the frame's scans and odometry are sent again every step period
+(a reader that joined late, or whose stack was not ready, gets them; they are not
+recorded again), and real time starts when the answer arrives.
 """
 
 from __future__ import annotations
@@ -40,6 +49,7 @@ from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
 from attendant.io.ros2.node import Node, NodeConfig, Publisher
 from attendant.io.ros2.qos import QosProfile
+from attendant.io.ros2.seats import SEATS_TOPIC, seats_to_ros
 from attendant.rolling import RollingStats
 from attendant.sim import GroundTruth, Observation, SimConfig, SimEnv
 from attendant.types import Twist2D
@@ -65,8 +75,9 @@ class SimNodeConfig:
         lockstep: wait for the command answering each frame instead of a fixed rate.
         cmd_timeout_s: a command older than this (s of simulated time; wall time in
             lockstep) no longer drives the robot, which stops.
-        first_answer_timeout_s: in lockstep, how long (wall s) the first frame waits for
-            its command (a stack's first step may be slow).
+        first_answer_timeout_s: how long (wall s) the first frame waits for its command
+            in lockstep, and in real time with ``hold_start`` (a stack may still be building).
+        hold_start: in real time too, hold the first frame until a command answers it.
         duration_s: simulated time to run (s); None: the scenario's duration.
         scan_topic_prefix: scans go to ``<prefix>/<scanner name>``.
         map_tf: publish the true ``map`` -> ``odom`` on ``tf`` (leave it off when the
@@ -77,11 +88,13 @@ class SimNodeConfig:
     lockstep: bool = False
     cmd_timeout_s: float = 0.5
     first_answer_timeout_s: float = 10.0
+    hold_start: bool = False
     duration_s: float | None = None
     scan_topic_prefix: str = "scan"
     odom_topic: str = "odom"
     cmd_topic: str = "cmd_vel"
     map_topic: str = "map"
+    seats_topic: str = SEATS_TOPIC
     people_topic: str = "ground_truth/people"
     target_topic: str = "ground_truth/target"
     robot_topic: str = "ground_truth/robot"
@@ -109,6 +122,8 @@ class SimRunSummary:
     ``repeated_commands``: in lockstep, commands for a frame already answered (the attendant
     repeats zero velocity while its inputs are silent), ignored.
     ``scan_publish_ms``: per frame, the wall time (ms) to build and write its scans (part of the latency).
+    ``start_wait_s``: wall time (s) the first frame waited for its answer (None: it did not wait);
+    ``start_answered``: whether the answer came.
     Both are :class:`~attendant.rolling.RollingStats`: memory stays fixed in a run of any
     length; counts are of the whole run, medians and percentiles of its last
     :data:`~attendant.rolling.DEFAULT_WINDOW` (4096) values, about 102 s at 40 Hz.
@@ -125,6 +140,8 @@ class SimRunSummary:
     scan_publish_ms: RollingStats = field(default_factory=RollingStats)
     final_truth: GroundTruth | None = None
     min_target_distance_m: float = math.inf
+    start_wait_s: float | None = None
+    start_answered: bool | None = None
 
     def as_dict(self) -> dict[str, object]:
         """JSON-ready figures: ``frames_answered`` of the whole run; latency median and 95th
@@ -151,6 +168,9 @@ class SimRunSummary:
             out["final_target_state"] = target.state.value
             out["final_robot_target_distance_m"] = round(robot.distance_to(target.pose), 3)
             out["min_robot_target_distance_m"] = round(self.min_target_distance_m, 3)
+        if self.start_wait_s is not None:
+            out["start_wait_s"] = round(self.start_wait_s, 3)
+            out["start_answered"] = self.start_answered
         return out
 
 
@@ -179,6 +199,7 @@ class SimNode:
         self._tf_pub = self.node.publisher("tf", msgs.TFMessage, QosProfile.TF)
         self._tf_static_pub = self.node.publisher("tf_static", msgs.TFMessage, QosProfile.LATCHED)
         self._map_pub = self.node.publisher(c.map_topic, msgs.OccupancyGrid, QosProfile.LATCHED)
+        self._seats_pub = self.node.publisher(c.seats_topic, msgs.String, QosProfile.LATCHED)
         self._people_pub = self.node.publisher(c.people_topic, msgs.PoseArray)
         self._target_pub = self.node.publisher(c.target_topic, msgs.PoseStamped)
         self._robot_pub = self.node.publisher(c.robot_topic, msgs.PoseStamped)
@@ -223,6 +244,7 @@ class SimNode:
 
     def _publish_static(self) -> None:
         f = self.family
+        self._seats_pub.publish(seats_to_ros(self.scenario.seats, f, self.config.map_frame), 0)
         self._map_pub.publish(cv.occupancy_grid_to_ros(self.scenario.grid, 0.0, f), 0)
         mounts = [
             cv.FrameTransform(0.0, self.config.base_frame, s.name, s.mount, s.height_m)
@@ -254,6 +276,51 @@ class SimNode:
         if len(self.frames_sent_s) > SENT_FRAMES_KEPT:
             self.frames_sent_s.popitem(last=False)
         self._answered = False
+
+    def _send_again(self, obs: Observation) -> None:
+        """Send the frame ``obs`` (odometry and scans) again, unrecorded; its send time becomes now."""
+        f, ns = self.family, _ns(obs.stamp_s)
+        c = self.config
+        self._odom_pub.publish(cv.odometry_to_ros(obs.odometry, f, c.odom_frame, c.base_frame), ns, record=False)
+        self.frames_sent_s[ns] = time.monotonic()
+        for scan in obs.scans:
+            self._scan_pubs[scan.frame_id].publish(cv.laser_scan_to_ros(scan, f, self.env.dt_s), ns, record=False)
+
+    def _hold_first_frame(self, obs: Observation) -> None:
+        """Wait (wall time) for the command answering the first frame, sending the frame again every step period."""
+        c = self.config
+        t0 = time.monotonic()
+        deadline = t0 + c.first_answer_timeout_s
+        period = self.env.dt_s / c.rate_factor
+        if c.hold_start:
+            LOG.info(
+                "holding %s at t=0 until a command on /%s answers its first frame (at most %.0f s): "
+                "start the attendant (attendant ros2 run)",
+                self.scenario.name,
+                self.node.resolve(c.cmd_topic),
+                c.first_answer_timeout_s,
+            )
+        again = t0 + period
+        while not self._answered:
+            now = time.monotonic()
+            if now >= deadline:
+                break
+            if now >= again:
+                self._send_again(obs)
+                again = now + period
+            self.node.spin_once(max(0.0, min(deadline, again) - now))
+        s = self.summary
+        s.start_wait_s, s.start_answered = time.monotonic() - t0, self._answered
+        if not c.hold_start:
+            return
+        if self._answered:
+            LOG.info("the first frame was answered after %.1f s: %s starts", s.start_wait_s, self.scenario.name)
+        else:
+            LOG.warning(
+                "no command answered the first frame in %.0f s: %s starts anyway",
+                c.first_answer_timeout_s,
+                self.scenario.name,
+            )
 
     def _command(self) -> Twist2D:
         lockstep = self.config.lockstep
@@ -294,8 +361,11 @@ class SimNode:
             self.summary.min_target_distance_m = min(
                 self.summary.min_target_distance_m, truth.robot.distance_to(target)
             )
-            if c.lockstep:
-                deadline = time.monotonic() + (c.first_answer_timeout_s if k == 0 else c.cmd_timeout_s)
+            if k == 0 and (c.lockstep or c.hold_start):
+                self._hold_first_frame(obs)
+                start = time.monotonic() - period_wall_s  # real time starts now, with the first step
+            elif c.lockstep:
+                deadline = time.monotonic() + c.cmd_timeout_s
                 while not self._answered and time.monotonic() < deadline:
                     self.node.spin_once(deadline - time.monotonic())
             else:

@@ -7,6 +7,8 @@ command line as ``module:callable`` (default :data:`DEFAULT_STACK`, the closed-l
 pipeline of :mod:`attendant.system`). A stack that localises itself may also be
 :class:`Localizing`: the node then hands it the initial pose (``--initial-pose``,
 ``/initialpose``) and publishes its pose estimate and the ``map`` -> ``odom`` transform.
+A stack that locks a target may be :class:`Attending`: while it has none, the node logs
+why, once a second.
 What a stack returns, :class:`~attendant.system.output.StackOutput`, is defined with the
 pipeline that produces it and importable from here too.
 """
@@ -26,6 +28,7 @@ from attendant.world.grid import OccupancyGrid
 
 __all__ = [
     "DEFAULT_STACK",
+    "Attending",
     "Localizing",
     "Stack",
     "StackFactory",
@@ -71,6 +74,15 @@ class Localizing(Protocol):
 
     def pose_covariance(self) -> FloatArray | None:
         """``(3, 3)`` covariance of the last pose estimate over ``[x_m, y_m, yaw_rad]`` (None: none yet)."""
+        ...
+
+
+@runtime_checkable
+class Attending(Protocol):
+    """A stack that locks one person as its target and can say why it has none."""
+
+    def target_problem(self) -> str | None:
+        """Why no target is locked after the last step, for a person to read (None: one is locked or coasting)."""
         ...
 
 
