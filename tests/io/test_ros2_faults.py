@@ -125,7 +125,11 @@ def test_ros2_sim_stops_on_a_signal_with_its_summary_and_a_complete_recording(tm
     sim = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ignore)
     try:
         assert sim.stderr is not None
-        time.sleep(4.0)  # it runs in real time: about 2 s of simulation after start-up
+        # signal once it runs (scans recorded), not during a start-up that a loaded machine makes slow
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and sum(f.stat().st_size for f in bag.glob("*.mcap")) < 200_000:
+            time.sleep(0.2)
+        time.sleep(1.0)
         sim.send_signal(signal.SIGINT)
         out, err = sim.communicate(timeout=20)
     finally:
