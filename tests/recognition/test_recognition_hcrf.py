@@ -11,7 +11,7 @@ import pytest
 from sklearn.linear_model import LogisticRegression
 
 from attendant.errors import InputFileError
-from attendant.recognition.hcrf import HCRF, chain_forward_backward, chain_log_partition
+from attendant.recognition.hcrf import HCRF, chain_forward_backward
 
 
 def _brute_force(unary: np.ndarray, trans: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -40,13 +40,26 @@ def test_forward_backward_matches_enumeration() -> None:
     edge = fb.edge()
     np.testing.assert_allclose(fb.node.sum(axis=2), 1.0, atol=1e-12)
     np.testing.assert_allclose(edge.sum(axis=(2, 3)), 1.0, atol=1e-12)
-    np.testing.assert_allclose(chain_log_partition(unary, trans), fb.log_partition, atol=1e-12)
     for b in range(n_models):
         for n in range(n_seq):
             log_z, node, pair = _brute_force(unary[b, :, :, n], trans[b])
             assert fb.log_partition[b, n] == pytest.approx(log_z, abs=1e-10)
             np.testing.assert_allclose(fb.node[b, :, :, n], node, atol=1e-12)
             np.testing.assert_allclose(edge[b, :, :, :, n], pair, atol=1e-12)
+
+
+def test_compiled_prediction_matches_the_training_forward_pass() -> None:
+    """The compiled per-window log partition equals the NumPy forward-backward's, for any radius."""
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=(40, 5, 3))
+    y = np.where(x[:, -1, 0] > x[:, 0, 0], "up", "down")
+    for radius in (0, 1, 2):
+        model = HCRF(num_hidden=3, window_radius=radius, n_restarts=1, max_iter=30).fit(x, y)
+        phi = model._phi(x)
+        fb = chain_forward_backward(
+            model._unary(phi, model.node_weights_, model.class_weights_), model.transition_weights_
+        )
+        np.testing.assert_allclose(model._class_log_partition(x), fb.log_partition.T, atol=1e-9)
 
 
 def test_forward_backward_is_stable_for_large_potentials() -> None:

@@ -13,7 +13,7 @@ def test_list_names_every_family_on_one_line(capsys):
     assert main(["scenarios", "list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     names = [line.split()[0] for line in lines[:-1]]
-    assert names == ["open_room", "turn_back", "stand_up", "crowd", "bench", "pass_by", "cramped"]
+    assert names == ["open_room", "turn_back", "stand_up", "crowd", "bench", "pass_by", "cramped", "hesitate"]
     assert "test 20000-20999" in lines[-1]
     assert main(["scenarios", "list", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -81,5 +81,14 @@ def test_count_out_of_range_is_a_usage_error(tmp_path):
 def test_bench_prints_times_per_family(capsys):
     assert main(["scenarios", "bench", "--count", "3", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert set(doc["families"]) == {"open_room", "turn_back", "stand_up", "crowd", "bench", "pass_by", "cramped"}
+    assert set(doc["families"]) == {
+        "open_room",
+        "turn_back",
+        "stand_up",
+        "crowd",
+        "bench",
+        "pass_by",
+        "cramped",
+        "hesitate",
+    }
     assert all(r["generate_s"] > 0 and r["write_s"] > 0 for r in doc["families"].values())

@@ -1,4 +1,4 @@
-"""``attendant experiment recognition``: the paper's Table I on simulated people."""
+"""``attendant experiment recognition``: the paper's Table I on simulated people, or the hard benchmark (``--benchmark hard``)."""
 
 from __future__ import annotations
 
@@ -6,12 +6,24 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from attendant.commands.common import Command, positive_int, seed
 from attendant.errors import AttendantError
 
+if TYPE_CHECKING:
+    from attendant.recognition.features import FeatureConfig
+    from attendant.recognition.online import WindowConfig
+
 
 def _add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--benchmark",
+        choices=("table1", "hard"),
+        default="table1",
+        help="table1: the paper's sit / pass-by windows in random scenes (default); hard: events in the generated "
+        "families, baselines, held-out family (docs/recognition.md)",
+    )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the episodes, windows and learners (default 0)")
     parser.add_argument(
         "--features",
@@ -33,6 +45,17 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also cross-validate window rates (10, 5, 2.5 Hz) and both orientation angles on the training episodes",
     )
     parser.add_argument("--save-model", type=Path, default=None, help="write the trained HCRF to this JSON file")
+    for split, default in (("train", 24), ("validation", 10), ("test", 12), ("heldout", 20)):
+        parser.add_argument(
+            f"--{split}-count",
+            type=positive_int,
+            default=default,
+            help=f"hard benchmark: scenarios per family in the {split} split (default {default})",
+        )
+    parser.add_argument("--no-pyhcrf", action="store_true", help="hard benchmark: leave out the (slow) pyhcrf peer")
+    parser.add_argument(
+        "--save-trees", type=Path, default=None, help="hard benchmark: write the boosted-trees baseline to this .npz"
+    )
     parser.add_argument("--markdown", type=Path, default=None, help="also write the tables as Markdown to this file")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout (progress on stderr)")
 
@@ -50,6 +73,8 @@ def _run(args: argparse.Namespace) -> int:
         raise AttendantError(f"--period must be in [0.025, 2.0] s, got {args.period}")
     window = WindowConfig(period_s=args.period)
     features = FeatureConfig(orientation=OrientationKind(args.orientation))
+    if args.benchmark == "hard":
+        return _run_hard(args, window, features)
     cfg = RecognitionExperimentConfig(
         seed=args.seed,
         source=FeatureSource(args.features),
@@ -59,14 +84,43 @@ def _run(args: argparse.Namespace) -> int:
         machine=StateMachineConfig(recognizer=RecognizerConfig(window=window), features=features),
     )
 
-    def progress(message: str) -> None:
-        print(message, file=sys.stderr, flush=True)
-
     try:
-        result = run_recognition_experiment(cfg, progress=progress, sweep=args.sweep, save_model=args.save_model)
+        result = run_recognition_experiment(cfg, progress=_progress, sweep=args.sweep, save_model=args.save_model)
     except OSError as exc:
         raise AttendantError(f"cannot write the model: {exc}") from None
-    text = markdown(result)
+    return _emit(result, markdown(result), args)
+
+
+def _run_hard(args: argparse.Namespace, window: WindowConfig, features: FeatureConfig) -> int:
+    from attendant.experiments.recognition_hard import run_hard_benchmark
+    from attendant.experiments.recognition_hard_config import HardBenchmarkConfig
+    from attendant.experiments.recognition_hard_report import hard_markdown
+
+    if args.features != "pipeline" or args.sweep:
+        raise AttendantError("--benchmark hard runs on pipeline features and has no --sweep")
+    cfg = HardBenchmarkConfig(
+        train_count=args.train_count,
+        validation_count=args.validation_count,
+        test_count=args.test_count,
+        heldout_count=args.heldout_count,
+        seed=args.seed,
+        jobs=args.jobs,
+        window=window,
+        features=features,
+        pyhcrf=not args.no_pyhcrf,
+    )
+    try:
+        result = run_hard_benchmark(cfg, progress=_progress, save_model=args.save_model, save_trees=args.save_trees)
+    except OSError as exc:
+        raise AttendantError(f"cannot write the model: {exc}") from None
+    return _emit(result, hard_markdown(result), args)
+
+
+def _progress(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _emit(result: dict[str, Any], text: str, args: argparse.Namespace) -> int:
     if args.markdown is not None:
         try:
             args.markdown.write_text(text)
@@ -82,7 +136,8 @@ def _run(args: argparse.Namespace) -> int:
 COMMANDS = [
     Command(
         path=("experiment", "recognition"),
-        help="the paper's recognition experiment (Table I): HCRF sit vs pass-by, baselines, online latency",
+        help="the paper's recognition experiment (Table I): HCRF sit vs pass-by, baselines, online latency; "
+        "--benchmark hard: events in generated worlds",
         add_arguments=_add_arguments,
         run=_run,
     )

@@ -7,14 +7,34 @@ gives the target's :class:`~attendant.types.HumanState` each control cycle; see
 
 from pathlib import Path
 
-from attendant.recognition.features import FEATURE_NAMES, FeatureConfig, OrientationKind, StateFeatures, state_features
+from attendant.recognition.features import (
+    ALL_FEATURES,
+    EXTRA_FEATURES,
+    FEATURE_NAMES,
+    FeatureConfig,
+    OrientationKind,
+    StateFeatures,
+    state_features,
+)
 from attendant.recognition.hcrf import HCRF
-from attendant.recognition.online import OnlineRecognizer, RecognizerConfig, WindowConfig, WindowScore
+from attendant.recognition.online import (
+    OnlineRecognizer,
+    RecognizerConfig,
+    WindowConfig,
+    WindowModel,
+    WindowSampler,
+    WindowScore,
+    model_features,
+)
 from attendant.recognition.state_machine import StateMachine, StateMachineConfig, Transition
 
 
 def default_model_path() -> Path:
-    """The shipped sit / pass-by HCRF, trained by ``attendant experiment recognition --save-model``."""
+    """The shipped sit / pass-by HCRF, trained by ``attendant experiment recognition --save-model`` (Table I analogue).
+
+    The hard benchmark's models (``--benchmark hard``) sit beside it in ``models/`` and are not
+    shipped: ``docs/recognition.md`` says why.
+    """
     return Path(__file__).resolve().parent / "models" / "hcrf_sit.json"
 
 
@@ -24,6 +44,8 @@ def load_default_model() -> HCRF:
 
 
 __all__ = [
+    "ALL_FEATURES",
+    "EXTRA_FEATURES",
     "FEATURE_NAMES",
     "HCRF",
     "FeatureConfig",
@@ -35,8 +57,11 @@ __all__ = [
     "StateMachineConfig",
     "Transition",
     "WindowConfig",
+    "WindowModel",
+    "WindowSampler",
     "WindowScore",
     "default_model_path",
     "load_default_model",
+    "model_features",
     "state_features",
 ]

@@ -1,7 +1,10 @@
 """Window classifiers the HCRF is compared with, on the same windows ``(n, T, d)``.
 
+- :class:`ThresholdBaseline`: one feature of the window's last frame against a cut learnt
+  from the training windows (the seat-distance or the speed threshold).
 - :class:`LogisticWindowBaseline`: logistic regression on the flattened, standardised
   window (order is visible to it only through the position of each value).
+- gradient-boosted trees on the flattened window: :class:`~attendant.recognition.trees.TreeWindowModel`.
 - :class:`PyHCRFBaseline`: the PyPI ``pyhcrf`` 0.1.0 HCRF, an optional peer. Its L-BFGS
   often ends "ABNORMAL", and then its ``fit`` raises and leaves the random initial
   weights; this wrapper counts those ends and keeps the optimiser's last iterate
@@ -14,6 +17,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import warnings
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -41,15 +45,68 @@ def _standardiser(x: FloatArray) -> tuple[FloatArray, FloatArray]:
     return frames.mean(axis=0), np.where(std > 1e-12, std, 1.0)
 
 
+class ThresholdBaseline:
+    """``sit`` when feature ``column`` of the last frame is at or below (``below``) or above a learnt cut.
+
+    ``fit`` takes the cut that maximises the training windows' accuracy (a midpoint between
+    two sorted values). ``predict_proba`` is 0 or 1.
+
+    Args:
+        column: which of the ``d`` features.
+        below: ``sit`` at or below the cut (distance, speed), else above it.
+        positive: the label of the windows it picks (``sit``).
+        feature_names: what the ``d`` features are (``feature_names_``).
+    """
+
+    def __init__(
+        self, column: int, below: bool = True, positive: str = "sit", feature_names: Sequence[str] | None = None
+    ) -> None:
+        self.column = column
+        self.below = below
+        self.positive = positive
+        self.feature_names_ = None if feature_names is None else tuple(feature_names)
+
+    def fit(self, x: FloatArray, y: NDArray[Any]) -> ThresholdBaseline:
+        """Learn the cut from windows ``(n, T, d)`` and labels ``(n,)``."""
+        v = np.sort(np.unique(x[:, -1, self.column]))
+        cuts = np.concatenate([[v[0] - 1.0], (v[:-1] + v[1:]) / 2.0, [v[-1] + 1.0]])
+        hit = np.asarray(y) == self.positive
+        value = x[:, -1, self.column]
+        picked = value[None, :] <= cuts[:, None] if self.below else value[None, :] > cuts[:, None]
+        accuracy = np.mean(picked == hit[None, :], axis=1)
+        self.cut_ = float(cuts[int(np.argmax(accuracy))])
+        self.classes_ = np.unique(np.asarray(y))
+        return self
+
+    def _picked(self, x: FloatArray) -> NDArray[np.bool_]:
+        value = np.asarray(x)[:, -1, self.column]
+        return np.asarray(value <= self.cut_ if self.below else value > self.cut_)
+
+    def predict_proba(self, x: FloatArray) -> FloatArray:
+        """``(n, Y)``: 1 for the picked class, 0 for the others."""
+        picked = self._picked(x)
+        out = np.zeros((picked.shape[0], self.classes_.shape[0]))
+        pos = int(np.flatnonzero(self.classes_ == self.positive)[0])
+        out[:, pos] = picked
+        out[:, 1 - pos if self.classes_.shape[0] == 2 else 0] += ~picked
+        return out
+
+    def predict(self, x: FloatArray) -> NDArray[Any]:
+        """Labels of windows ``(n, T, d)``."""
+        return np.asarray(self.classes_[np.argmax(self.predict_proba(x), axis=1)])
+
+
 class LogisticWindowBaseline:
     """Standardise each feature, flatten the window to ``T * d`` values, logistic regression.
 
     Args:
         c: inverse regularisation strength of :class:`sklearn.linear_model.LogisticRegression`.
+        feature_names: what the ``d`` features are (``feature_names_``).
     """
 
-    def __init__(self, c: float = 1.0) -> None:
+    def __init__(self, c: float = 1.0, feature_names: Sequence[str] | None = None) -> None:
         self.c = c
+        self.feature_names_ = None if feature_names is None else tuple(feature_names)
 
     def fit(self, x: FloatArray, y: NDArray[Any]) -> LogisticWindowBaseline:
         """Learn from windows ``(n, T, d)`` and labels ``(n,)``."""
@@ -88,10 +145,13 @@ class PyHCRFBaseline:
     ``message_`` (the optimiser's message).
     """
 
-    def __init__(self, num_states: int = 3, c2: float = 1.0, seed: int = 0) -> None:
+    def __init__(
+        self, num_states: int = 3, c2: float = 1.0, seed: int = 0, feature_names: Sequence[str] | None = None
+    ) -> None:
         self.num_states = num_states
         self.c2 = c2
         self.seed = seed
+        self.feature_names_ = None if feature_names is None else tuple(feature_names)
 
     def _inputs(self, x: FloatArray) -> list[FloatArray]:
         z = (x - self.mean_) / self.scale_
@@ -116,6 +176,7 @@ class PyHCRFBaseline:
             self.abnormal_ = True
         self.message_ = str(model._optimizer_result.message)
         self.model_ = model
+        self.classes_ = np.asarray(sorted(set(labels)))
         return self
 
     def predict(self, x: FloatArray) -> NDArray[Any]:
@@ -123,3 +184,10 @@ class PyHCRFBaseline:
         with np.errstate(over="ignore", invalid="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             return np.asarray(self.model_.predict(self._inputs(x)))
+
+    def predict_proba(self, x: FloatArray) -> FloatArray:
+        """Class probabilities ``(n, Y)`` in the order of ``classes_`` (NaN where pyhcrf overflowed)."""
+        with np.errstate(over="ignore", invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            marginals = self.model_.predict_marginals(self._inputs(x))
+        return np.array([[m.get(c, 0.0) for c in self.classes_] for m in marginals], dtype=np.float64)

@@ -18,6 +18,21 @@ Three numbers per frame, all in the map frame:
 
 The heading is the tracked body yaw (from the torso contour, half-turn resolved by
 motion in the tracker).
+
+Beyond the paper's three, a frame can carry (:data:`EXTRA_FEATURES`; which ones a model uses
+is recorded with it, and the recognition benchmark measures each, ``docs/recognition.md``):
+
+- from the track: ``seat_edge_m``, the distance to the nearest seat's *sitting edge* (the part
+  of its front edge one can sit in front of: the front-centre of a chair, a segment along a
+  bench's front), so that sitting at a bench's end is as near as sitting in its middle;
+  ``yaw_change_rad``, the body yaw's change since the previous sampled frame (the turn to sit);
+  ``stopped_s``, how long the person has been slower than a walk (the online recogniser
+  computes these two from the frames it samples);
+- from the scans (the benchmark only: the attendant's recogniser receives the track alone):
+  ``torso_offset_m``, the torso's centre at waist height relative to the tracked legs along
+  the nearest seat's facing (a seated person's torso is behind their shins);
+  ``torso_width_m``, the extent of the torso at waist height; ``leg_spread_m``, the extent of
+  the legs at shin height.
 """
 
 from __future__ import annotations
@@ -34,7 +49,22 @@ from attendant.types import FloatArray, Track, wrap_angles
 from attendant.world.furniture import Seat
 
 FEATURE_NAMES = ("speed_mps", "seat_distance_m", "seat_angle_rad")
-"""The order of the features in :meth:`StateFeatures.as_array` and in windows."""
+"""The paper's features, in the order of :meth:`StateFeatures.as_array` and of a model's windows."""
+
+TRACK_EXTRAS = ("seat_edge_m", "yaw_change_rad", "stopped_s")
+"""Further features from the track alone: what the attendant's recogniser can use."""
+
+SCAN_EXTRAS = ("torso_offset_m", "torso_width_m", "leg_spread_m")
+"""Further features from the scans around the target (the benchmark records them)."""
+
+EXTRA_FEATURES = TRACK_EXTRAS + SCAN_EXTRAS
+"""Every feature beyond the paper's."""
+
+ALL_FEATURES = FEATURE_NAMES + EXTRA_FEATURES
+"""The columns of the online recogniser's frames, in order (a model uses a subset)."""
+
+SITTING_EDGE_MARGIN_M = 0.2
+"""A seated person's hips stay this far inside a seat's ends (``Seat.sitting_pose``), m."""
 
 
 class OrientationKind(enum.Enum):
@@ -77,6 +107,9 @@ class StateFeatures:
         seat_angle_rad: orientation relative to that seat, ``[0, pi]`` (rad).
         seat_id: the nearest seat, None when there is no seat or no target.
         coasting: the tracker predicted the target without a measurement this frame.
+        seat_edge_m: distance to the nearest seat's sitting edge (m).
+        yaw_rad: the tracked body yaw (rad), from which the recogniser takes ``yaw_change_rad``.
+        torso_offset_m, torso_width_m, leg_spread_m: the scan features (m; NaN: not measured).
     """
 
     stamp_s: float
@@ -85,6 +118,11 @@ class StateFeatures:
     seat_angle_rad: float
     seat_id: str | None = None
     coasting: bool = False
+    seat_edge_m: float = math.nan
+    yaw_rad: float = math.nan
+    torso_offset_m: float = math.nan
+    torso_width_m: float = math.nan
+    leg_spread_m: float = math.nan
 
     def as_array(self) -> FloatArray:
         """``[speed_mps, seat_distance_m, seat_angle_rad]``, shape ``(3,)``."""
@@ -115,6 +153,33 @@ def seat_geometry(seats: Sequence[Seat]) -> tuple[FloatArray, FloatArray]:
     ).reshape(-1, 2)
     yaws = np.array([s.pose.yaw_rad for s in seats], dtype=np.float64)
     return fronts, yaws
+
+
+def sitting_edges(seats: Sequence[Seat]) -> tuple[FloatArray, FloatArray]:
+    """Each seat's sitting edge: its centre ``(S, 2)`` (the front-centre, m) and half-vector along it ``(S, 2)`` (m)."""
+    fronts, yaws = seat_geometry(seats)
+    half = np.array([max(0.0, s.width_m / 2 - SITTING_EDGE_MARGIN_M) for s in seats], dtype=np.float64)
+    along = np.stack([-np.sin(yaws), np.cos(yaws)], axis=-1).reshape(-1, 2) * half[:, None]
+    return fronts, along
+
+
+def seat_edge_distances(xy_m: FloatArray, seats: Sequence[Seat], max_distance_m: float) -> FloatArray:
+    """Distance from each point ``(N, 2)`` to the nearest seat's sitting edge, clipped at ``max_distance_m`` (m).
+
+    NaN where the point is not finite; ``max_distance_m`` everywhere when there is no seat.
+    """
+    xy = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
+    out = np.full(xy.shape[0], float(max_distance_m))
+    if seats:
+        centre, half = sitting_edges(seats)
+        rel = xy[:, None, :] - centre[None, :, :]  # (N, S, 2)
+        length2 = np.maximum(np.sum(half**2, axis=1), 1e-12)
+        u = np.clip(np.sum(rel * half[None], axis=2) / length2[None], -1.0, 1.0)
+        gap = rel - u[..., None] * half[None]
+        with np.errstate(invalid="ignore"):
+            out = np.minimum(np.min(np.hypot(gap[..., 0], gap[..., 1]), axis=1), max_distance_m)
+    out[~np.all(np.isfinite(xy), axis=1)] = np.nan
+    return np.asarray(out, dtype=np.float64)
 
 
 def features_from_arrays(
@@ -181,4 +246,7 @@ def state_features(stamp_s: float, track: Track | None, seats: Sequence[Seat], c
     )
     seat_id = seats[int(nearest[0])].seat_id if nearest[0] >= 0 else None
     f = feats[0]
-    return StateFeatures(stamp_s, float(f[0]), float(f[1]), float(f[2]), seat_id, track.coasting)
+    edge = seat_edge_distances(np.array([[track.x_m, track.y_m]]), seats, config.max_distance_m)
+    return StateFeatures(
+        stamp_s, float(f[0]), float(f[1]), float(f[2]), seat_id, track.coasting, float(edge[0]), track.yaw_rad
+    )

@@ -11,10 +11,12 @@ of neighbouring frames, clamped at the ends), ``W`` the node weights ``(H, (2r+1
 
     P(y | x) = sum_h exp Psi(y, h, x) / sum_{y', h} exp Psi(y', h, x)
 
-``log sum_h exp Psi(y, h, x)`` is one forward pass per class on the chain: the
-potentials are exponentiated once after subtracting their maxima, the messages are
-renormalised at every step and the log normalisers summed, so the log partition is
-exact and accumulated in log space without overflow. Training minimises the L2-regularised negative conditional log-likelihood
+``log sum_h exp Psi(y, h, x)`` is one forward pass per class on the chain: in training
+(:func:`chain_forward_backward`) the potentials are exponentiated once after subtracting
+their maxima, the messages are renormalised at every step and the log normalisers summed,
+so the log partition is exact and accumulated in log space without overflow; prediction
+runs the same recursion window by window in a compiled loop
+(:mod:`attendant.recognition.hcrf_kernel`). Training minimises the L2-regularised negative conditional log-likelihood
 
     L(theta) = - sum_i log P(y_i | x_i) + (l2 / 2) ||theta||^2
 
@@ -38,8 +40,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from attendant.errors import InputFileError
+from attendant.recognition.hcrf_kernel import class_log_partition
 from attendant.types import FloatArray
 
 MODEL_FORMAT = "attendant.hcrf"
@@ -107,28 +111,6 @@ def _shifted_exp(unary: FloatArray, transition: FloatArray) -> tuple[FloatArray,
     a = np.exp(transition - e_max[:, None, None])
     log_shift = np.sum(u_max[:, :, 0, :], axis=1) + (n_steps - 1) * e_max[:, None]
     return q, a, log_shift
-
-
-def chain_log_partition(unary: FloatArray, transition: FloatArray) -> FloatArray:
-    """Forward pass: ``log sum_h exp(sum_t unary[t, h_t] + sum_t transition[h_t, h_{t+1}])``.
-
-    Args:
-        unary: node log-potentials, shape ``(B, T, H, n)``.
-        transition: edge log-potentials of each of the ``B`` models, shape ``(B, H, H)``.
-
-    Returns:
-        The log partition function, shape ``(B, n)``.
-    """
-    q, a, log_z = _shifted_exp(unary, transition)
-    a_t = a.transpose(0, 2, 1)
-    alpha = q[:, 0]
-    for t in range(unary.shape[1]):
-        if t > 0:
-            alpha = (a_t @ alpha) * q[:, t]
-        scale = alpha.sum(axis=1)
-        alpha = alpha / scale[:, None, :]
-        log_z = log_z + np.log(scale)
-    return np.asarray(log_z)
 
 
 def chain_forward_backward(unary: FloatArray, transition: FloatArray) -> ChainMarginals:
@@ -215,7 +197,8 @@ class HCRF:
         init_scale: standard deviation of the random initial weights.
         random_state: seed of the initial weights.
 
-    Attributes set by :meth:`fit`: ``classes_`` ``(Y,)``, ``mean_`` and ``scale_`` ``(d,)``
+    Attributes set by :meth:`fit`: ``classes_`` ``(Y,)``, ``feature_names_`` (or None),
+    ``mean_`` and ``scale_`` ``(d,)``
     (feature standardisation), ``node_weights_`` ``(H, (2r+1) d)``, ``class_weights_``
     ``(Y, H)``, ``transition_weights_`` ``(Y, H, H)``, ``objective_`` (final ``L``),
     ``n_iter_`` (iterations of the winning start), ``restart_objectives_``.
@@ -299,9 +282,16 @@ class HCRF:
         return value, grad
 
     # ---------------------------------------------------------------- learning
-    def fit(self, x: ArrayLike | Sequence[ArrayLike], y: ArrayLike) -> HCRF:
-        """Learn the weights from sequences ``x`` ``(n, T, d)`` and labels ``y`` ``(n,)``."""
+    def fit(self, x: ArrayLike | Sequence[ArrayLike], y: ArrayLike, feature_names: Sequence[str] | None = None) -> HCRF:
+        """Learn the weights from sequences ``x`` ``(n, T, d)`` and labels ``y`` ``(n,)``.
+
+        ``feature_names``: what each of the ``d`` features is (kept in ``feature_names_`` and the
+        saved file; None: unnamed).
+        """
         arr = _as_sequences(x, "fit")
+        if feature_names is not None and len(feature_names) != arr.shape[2]:
+            raise ValueError(f"fit: {len(feature_names)} feature names for {arr.shape[2]} features")
+        self.feature_names_ = None if feature_names is None else tuple(str(f) for f in feature_names)
         labels = np.asarray(y)
         if labels.shape != (arr.shape[0],):
             raise ValueError(f"fit: y must have shape ({arr.shape[0]},), got {labels.shape}")
@@ -319,19 +309,22 @@ class HCRF:
         rng = np.random.default_rng(self.random_state)
         best: Any = None
         objectives: list[float] = []
-        for _ in range(self.n_restarts):
-            theta0 = rng.normal(0.0, self.init_scale, size) if self.init_scale > 0 else np.zeros(size)
-            res = minimize(
-                self._objective,
-                theta0,
-                args=(phi, onehot),
-                jac=True,
-                method="L-BFGS-B",
-                options={"maxiter": self.max_iter, "ftol": self.tol},
-            )
-            objectives.append(float(res.fun))
-            if best is None or res.fun < best.fun:
-                best = res
+        # One BLAS thread: the products are small, and on a busy machine BLAS threads that wait
+        # for a core cost many times the arithmetic (measured: 15x on the 2-core machine).
+        with threadpool_limits(limits=1, user_api="blas"):
+            for _ in range(self.n_restarts):
+                theta0 = rng.normal(0.0, self.init_scale, size) if self.init_scale > 0 else np.zeros(size)
+                res = minimize(
+                    self._objective,
+                    theta0,
+                    args=(phi, onehot),
+                    jac=True,
+                    method="L-BFGS-B",
+                    options={"maxiter": self.max_iter, "ftol": self.tol},
+                )
+                objectives.append(float(res.fun))
+                if best is None or res.fun < best.fun:
+                    best = res
         w, c, e = self._unpack(np.asarray(best.x), classes.shape[0], phi.shape[1])
         self.node_weights_ = w.copy()
         self.class_weights_ = c.copy()
@@ -345,19 +338,19 @@ class HCRF:
         if not hasattr(self, "node_weights_"):
             raise RuntimeError("this HCRF is not fitted yet: call fit() or HCRF.load()")
 
-    def _class_log_partition(self, arr: FloatArray) -> FloatArray:
+    def _class_log_partition(self, arr: FloatArray, normalise: bool = False) -> FloatArray:
+        """``log sum_h exp Psi(y, h, x)`` ``(n, Y)`` of sequences ``(n, T, d)``; with ``normalise``, ``log P(y | x)``."""
         self._check_fitted()
         if arr.shape[2] != self.mean_.shape[0]:
             raise ValueError(f"expected {self.mean_.shape[0]} features per frame, got {arr.shape[2]}")
-        phi = self._phi(arr)
-        unary = self._unary(phi, self.node_weights_, self.class_weights_)
-        return chain_log_partition(unary, self.transition_weights_).T
+        z = np.ascontiguousarray((arr - self.mean_) / self.scale_)
+        w, c, e = (np.ascontiguousarray(v) for v in (self.node_weights_, self.class_weights_, self.transition_weights_))
+        return np.asarray(class_log_partition(z, w, c, e, self.window_radius, normalise), dtype=np.float64)
 
     # ---------------------------------------------------------------- inference
     def predict_log_proba(self, x: ArrayLike | Sequence[ArrayLike]) -> FloatArray:
         """``log P(y | x)`` for each sequence, shape ``(n, Y)`` in the order of ``classes_``."""
-        log_z = self._class_log_partition(_as_sequences(x, "predict"))
-        return np.asarray(log_z - logsumexp(log_z, axis=1)[:, None], dtype=np.float64)
+        return self._class_log_partition(_as_sequences(x, "predict"), normalise=True)
 
     def predict_proba(self, x: ArrayLike | Sequence[ArrayLike]) -> FloatArray:
         """``P(y | x)`` for each sequence, shape ``(n, Y)`` in the order of ``classes_``."""
@@ -399,6 +392,7 @@ class HCRF:
                 "random_state": self.random_state,
             },
             "classes": classes,
+            **({} if self.feature_names_ is None else {"features": list(self.feature_names_)}),
             "mean": self.mean_.tolist(),
             "scale": self.scale_.tolist(),
             "node_weights": self.node_weights_.tolist(),
@@ -457,6 +451,12 @@ class HCRF:
             arrays[name] = arr
         if n_classes < 2 or d < 1 or np.any(arrays["scale"] <= 0):
             raise InputFileError(source, "needs >= 2 classes, >= 1 feature and positive scales", "classes")
+        names = doc.get("features")
+        if names is not None and (
+            not isinstance(names, list) or len(names) != d or not all(isinstance(f, str) for f in names)
+        ):
+            raise InputFileError(source, f"expected {d} feature names", "features")
+        model.feature_names_ = None if names is None else tuple(names)
         model.classes_ = np.asarray(doc["classes"])
         model.mean_ = arrays["mean"]
         model.scale_ = arrays["scale"]

@@ -36,8 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from attendant.recognition.features import FeatureConfig, StateFeatures, state_features
-from attendant.recognition.hcrf import HCRF
-from attendant.recognition.online import OnlineRecognizer, RecognizerConfig, WindowScore
+from attendant.recognition.online import OnlineRecognizer, RecognizerConfig, WindowModel, WindowScore
 from attendant.types import HumanState, Track
 from attendant.validation import require_positive
 from attendant.world.furniture import Seat
@@ -118,7 +117,7 @@ class Transition:
 class StateMachine:
     """Initial -> Walking <-> Standing, -> Sitting on HCRF evidence, Sitting -> Walking on standing up."""
 
-    def __init__(self, model: HCRF, config: StateMachineConfig) -> None:
+    def __init__(self, model: WindowModel, config: StateMachineConfig) -> None:
         self.config = config
         self.recognizer = OnlineRecognizer(model, config.recognizer)
         self.state = HumanState.INITIAL

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.errors import AttendantError
-from attendant.scenarios import draws
+from attendant.scenarios import draws, hesitate
 from attendant.scenarios.checks import Draft
 
 
@@ -96,6 +96,11 @@ FAMILIES: dict[str, Family] = {
         ),
         Family(
             "cramped", "a chair in a corner or a niche of a narrow corridor (1.8-2.5 m) with L-turns", draws.cramped
+        ),
+        Family(
+            "hesitate",
+            "a hall with 2-4 seats: the target stops, slows and turns at seats, then sits (after a stop, rising again) or leaves",
+            hesitate.hesitate,
         ),
     )
 }

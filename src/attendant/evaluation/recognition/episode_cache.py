@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from attendant.evaluation.recognition.records import Encounter, EncounterKind, EpisodeRecord
 from attendant.types import Pose2D
@@ -32,25 +33,32 @@ _KINDS = (SeatKind.CHAIR, SeatKind.BENCH)
 _ENC = (EncounterKind.SIT, EncounterKind.PASS_BY)
 
 
+def seats_to_array(seats: Sequence[Seat]) -> NDArray[np.float64]:
+    """Seats as rows ``(S, 7)``: kind, x, y, yaw, width, depth, backrest height (m, rad)."""
+    return np.array(
+        [
+            [_KINDS.index(s.kind), s.pose.x_m, s.pose.y_m, s.pose.yaw_rad, s.width_m, s.depth_m, s.backrest_height_m]
+            for s in seats
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 7)
+
+
+def seats_from_array(rows: NDArray[np.float64], ids: Sequence[str] | None = None) -> tuple[Seat, ...]:
+    """:func:`seats_to_array`'s rows back to seats, named ``ids`` (default ``seat1``, ``seat2``, ...)."""
+    names = list(ids) if ids is not None else [f"seat{j + 1}" for j in range(rows.shape[0])]
+    return tuple(
+        Seat(names[j], _KINDS[int(r[0])], Pose2D(r[1], r[2], r[3]), width_m=r[4], depth_m=r[5], backrest_height_m=r[6])
+        for j, r in enumerate(rows)
+    )
+
+
 def save_episodes(path: Path, episodes: Sequence[EpisodeRecord]) -> None:
     """Write episodes to one ``.npz`` (numbers only, loadable without pickle)."""
     arrays: dict[str, Any] = {"version": np.array([DATASET_VERSION]), "count": np.array([len(episodes)])}
     for i, e in enumerate(episodes):
         arrays[f"{i}/seed"] = np.array([e.seed])
-        arrays[f"{i}/seats"] = np.array(
-            [
-                [
-                    _KINDS.index(s.kind),
-                    s.pose.x_m,
-                    s.pose.y_m,
-                    s.pose.yaw_rad,
-                    s.width_m,
-                    s.depth_m,
-                    s.backrest_height_m,
-                ]
-                for s in e.seats
-            ]
-        )
+        arrays[f"{i}/seats"] = seats_to_array(e.seats)
         arrays[f"{i}/encounters"] = np.array(
             [
                 [c.subject, c.seat_index, _ENC.index(c.kind), c.start_s, c.end_s, c.event_s, c.leave_s]
@@ -82,17 +90,7 @@ def load_episodes(path: Path) -> list[EpisodeRecord]:
             raise ValueError(f"{path}: dataset version {int(z['version'][0])}, expected {DATASET_VERSION}")
         out = []
         for i in range(int(z["count"][0])):
-            seats = tuple(
-                Seat(
-                    f"seat{j + 1}",
-                    _KINDS[int(r[0])],
-                    Pose2D(r[1], r[2], r[3]),
-                    width_m=r[4],
-                    depth_m=r[5],
-                    backrest_height_m=r[6],
-                )
-                for j, r in enumerate(z[f"{i}/seats"])
-            )
+            seats = seats_from_array(z[f"{i}/seats"])
             encounters = tuple(
                 Encounter(int(r[0]), int(r[1]), _ENC[int(r[2])], float(r[3]), float(r[4]), float(r[5]), float(r[6]))
                 for r in z[f"{i}/encounters"]
