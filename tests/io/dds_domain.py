@@ -10,8 +10,12 @@ import itertools
 import os
 import re
 
-_BLOCK = 30
-"""Domains per worker: workers gw0-gw3 get 100-129, 130-159, 160-189, 190-219 (more workers share blocks)."""
+_FIRST = 20
+"""The lowest domain used (0, a robot's default, and its neighbours stay free)."""
+_BLOCK = 26
+_WORKERS = 8
+"""Domains per worker and blocks: workers gw0-gw7 get 20-45, 46-71, ..., 202-227 (domain ids end at 232);
+a hand run with ``PYTEST_XDIST_WORKER=gw5`` beside ``pytest -n 2`` does not share their domains."""
 
 _counter = itertools.count()
 
@@ -20,4 +24,4 @@ def free_domain() -> int:
     """A DDS domain id no other worker uses, different for each call in this process (cycling)."""
     match = re.fullmatch(r"gw(\d+)", os.environ.get("PYTEST_XDIST_WORKER", "gw0"))
     worker = int(match.group(1)) if match else 0
-    return 100 + _BLOCK * (worker % 4) + next(_counter) % _BLOCK
+    return _FIRST + _BLOCK * (worker % _WORKERS) + next(_counter) % _BLOCK
