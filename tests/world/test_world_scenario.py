@@ -60,6 +60,7 @@ GOOD_TARGET = "target: {start: {x_m: 2.0, y_m: 2.0}, script: [{walk: {to: [[5, 2
         (GOOD_ROBOT + GOOD_TARGET + "duration_s: -3\n", "duration_s"),
         (GOOD_ROBOT + GOOD_TARGET + "colour: red\n", "colour"),
         ("robot: {start: {x_m: 0.1, y_m: 0.1}}\n" + GOOD_TARGET, "robot.start"),
+        (GOOD_ROBOT + "target: {start: {x_m: 2, y_m: 2}, aware: 'yes'}\n", "target.aware"),
     ],
 )
 def test_bad_scenario_names_the_field(tmp_path: Path, body: str, field: str) -> None:
@@ -68,6 +69,12 @@ def test_bad_scenario_names_the_field(tmp_path: Path, body: str, field: str) -> 
         load_scenario(path)
     assert info.value.field == field
     assert str(path) in str(info.value)
+
+
+def test_aware_is_read_and_defaults_to_robot_blind(tmp_path: Path) -> None:
+    aware = load_scenario(_write(tmp_path, GOOD_ROBOT + "target: {start: {x_m: 2, y_m: 2}, aware: true}\n"))
+    assert aware.target.aware
+    assert not load_scenario(_write(tmp_path, GOOD_ROBOT + GOOD_TARGET)).target.aware
 
 
 def test_missing_map_and_file(tmp_path: Path) -> None:
