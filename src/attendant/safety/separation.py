@@ -120,17 +120,20 @@ class SeatedTimer:
         return self._still_since_s is not None and stamp_s - self._still_since_s >= self.cfg.still_time_s
 
 
-def turning(person: Track, cfg: SeparationConfig) -> bool:
-    """Whether ``person`` walks (``turning_min_speed_mps`` or faster) with their body turned off their velocity.
+def body_turned(vx_mps: float, vy_mps: float, yaw_rad: float, turning_rad: float, min_speed_mps: float) -> bool:
+    """Whether a walker (``min_speed_mps`` or faster) has their body yaw more than ``turning_rad`` off their velocity.
 
-    True when the tracked body yaw differs from the direction of the tracked velocity by more
-    than ``turning_rad``; false when either is not finite.
+    Velocity in m/s and yaw in rad (map frame); false when either is not finite.
     """
-    speed = math.hypot(person.vx_mps, person.vy_mps)
-    if not (math.isfinite(speed) and math.isfinite(person.yaw_rad)) or speed < cfg.turning_min_speed_mps:
+    speed = math.hypot(vx_mps, vy_mps)
+    if not (math.isfinite(speed) and math.isfinite(yaw_rad)) or speed < min_speed_mps:
         return False
-    heading = math.atan2(person.vy_mps, person.vx_mps)
-    return abs(math.remainder(person.yaw_rad - heading, 2.0 * math.pi)) > cfg.turning_rad
+    return abs(math.remainder(yaw_rad - math.atan2(vy_mps, vx_mps), 2.0 * math.pi)) > turning_rad
+
+
+def turning(person: Track, cfg: SeparationConfig) -> bool:
+    """Whether ``person`` is turning: :func:`body_turned` with ``turning_rad`` and ``turning_min_speed_mps``."""
+    return body_turned(person.vx_mps, person.vy_mps, person.yaw_rad, cfg.turning_rad, cfg.turning_min_speed_mps)
 
 
 def limit_closing_speed(

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from attendant.safety.separation import body_turned
 from attendant.types import FloatArray
 from attendant.validation import require_positive
 
@@ -137,11 +138,9 @@ def anticipated_velocity(
     and after a turn onto a corridor the side it steps to is judged against the corridor's
     direction. Anyone else: the velocity as it is (m/s, map frame).
     """
+    if not body_turned(vx_mps, vy_mps, yaw_rad, turning_rad, min_speed_mps):
+        return vx_mps, vy_mps
     speed = math.hypot(vx_mps, vy_mps)
-    if not (math.isfinite(speed) and math.isfinite(yaw_rad)) or speed < min_speed_mps:
-        return vx_mps, vy_mps
-    if abs(math.remainder(yaw_rad - math.atan2(vy_mps, vx_mps), 2.0 * math.pi)) <= turning_rad:
-        return vx_mps, vy_mps
     return speed * math.cos(yaw_rad), speed * math.sin(yaw_rad)
 
 
