@@ -149,6 +149,17 @@ def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def stop_on_signals() -> None:
+    """From now on SIGINT and SIGTERM stop the process as Ctrl-C does (``KeyboardInterrupt``).
+
+    Also when it was started in the background of a script, where SIGINT is ignored, and by
+    ``ros2 launch``, ``docker stop`` or systemd (SIGTERM): a node then stops the robot and
+    prints its summary. :func:`interrupts` does the same for a block and restores the handlers.
+    """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _interrupt)
+
+
 @contextmanager
 def interrupts() -> Iterator[None]:
     """Inside: SIGINT and SIGTERM stop the run as Ctrl-C does (``KeyboardInterrupt``); the handlers are restored after.
@@ -160,8 +171,7 @@ def interrupts() -> Iterator[None]:
         yield
         return
     before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-    for sig in before:
-        signal.signal(sig, _interrupt)
+    stop_on_signals()
     try:
         yield
     finally:

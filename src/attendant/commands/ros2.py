@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from attendant.commands.common import Command, emit, seed
+from attendant.commands.long_run import stop_on_signals
 from attendant.commands.ros2_support import (
     STACK_HELP,
     add_graph_options,
@@ -20,7 +21,6 @@ from attendant.commands.ros2_support import (
     open_recorder,
     require_cyclonedds,
     setup_logging,
-    stop_on_signals,
 )
 from attendant.errors import AttendantError
 

@@ -1,11 +1,10 @@
-"""What the ROS 2 commands share: Cyclone DDS check, logging, signals, graph options, node settings."""
+"""What the ROS 2 commands share: Cyclone DDS check, logging, graph options, node settings."""
 
 from __future__ import annotations
 
 import argparse
 import logging
 import os
-import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -21,21 +20,6 @@ def setup_logging() -> None:
         logging.basicConfig(
             level=logging.INFO, stream=sys.stderr, format="attendant %(name)s: %(levelname)s: %(message)s"
         )
-
-
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
-
-
-def stop_on_signals() -> None:
-    """SIGINT and SIGTERM stop a node as Ctrl-C does.
-
-    Also when it was started in the background of a script, where SIGINT is ignored, and
-    by ``ros2 launch``, ``docker stop`` or systemd (SIGTERM): the node then stops the robot
-    and prints its summary.
-    """
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, _interrupt)
 
 
 def require_cyclonedds() -> None:
