@@ -27,6 +27,7 @@ from attendant import __version__
 from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES
 from attendant.experiments.paired_stats import paired_table_row
 from attendant.experiments.results_file import ResultsFile
+from attendant.experiments.standing import stand_up_summary
 from attendant.experiments.subjects import SubjectConfig, make_subjects
 from attendant.experiments.trial import TrialConfig, TrialRecording, TrialResult, run_trial
 from attendant.experiments.warmup import WarmUp, warm_up
@@ -364,7 +365,11 @@ def summarise(
         "contacts_robot_at_fault": int(sum(r.measures.get("contacts_robot_at_fault", 0.0) for r in results)),
         "contacts_person_into_robot": int(sum(r.measures.get("contacts_person_into_robot", 0.0) for r in results)),
         "contacts_with_aware_people": int(sum(r.measures.get("contacts_with_aware_people", 0.0) for r in results)),
+        "trials_with_contacts_person_into_robot": sum(
+            r.measures.get("contacts_person_into_robot", 0.0) > 0 for r in results
+        ),
         "trials": len(results),
+        "stand_ups": stand_up_summary(results),
         "outcomes": outcomes,
         "follow_distance_m_median": _median([r.follow_distance_m for r in results]),
         "follow_distance_steady_m_median": _median([r.follow_distance_steady_m for r in results]),

@@ -40,6 +40,8 @@ class MetricsConfig:
     ``comfort_m`` is the simulated people's own comfort model: the centre distance at which a
     robot-aware person starts to steer away from the robot (its footprint 0.3 m, the comfort
     margin 0.4 m of :class:`attendant.sim.social.SocialConfig`, a torso's half-width 0.225 m).
+    ``hold_m`` is the separation the robot makes room to after a seated target rises (the
+    attendant's hold distance).
     """
 
     intimate_m: float = 0.45
@@ -54,6 +56,7 @@ class MetricsConfig:
     shoulder_half_width_m: float = 0.2
     robot_radius_m: float = 0.3
     comfort_m: float = 0.925
+    hold_m: float = 1.0
 
     def __post_init__(self) -> None:
         require_positive(self, *vars(self))

@@ -249,8 +249,12 @@ def sitting_episodes(
     state and ``seat_ids`` ``(T,)`` the seat the target was on, per row of ``log``. Per
     episode: ``recognised_at_s`` (the attendant's first Sitting in it), the measures of
     :data:`SITTING_MEASURES` at its end, and, when the target stood up, ``stood_at_s``,
-    ``standing_recognised_after_s`` (until the attendant left Sitting) and
-    ``robot_moved_after_s`` (until the robot moved on, over 0.1 m from where it waited).
+    ``standing_recognised_after_s`` (until the attendant left Sitting),
+    ``robot_moved_after_s`` (until the robot moved on, over 0.1 m from where it waited),
+    ``at_hold_after_s`` (until the robot was ``cfg.hold_m`` or farther from the target's legs;
+    0 when it already was), ``walked_at_s`` (when the target set off walking) and
+    ``following_after_s`` (from then until the attendant, recognising them as walking, had
+    moved 0.2 m from where it stood when they set off).
     """
     seated = np.array([s is HumanState.SITTING for s in log.target_state], dtype=bool)
     edges = np.diff(seated.astype(np.int8), prepend=0, append=0)
@@ -270,6 +274,9 @@ def sitting_episodes(
             "stood_at_s": None,
             "standing_recognised_after_s": None,
             "robot_moved_after_s": None,
+            "at_hold_after_s": None,
+            "walked_at_s": None,
+            "following_after_s": None,
         }
         if b < len(log.stamps_s):
             t_up = float(log.stamps_s[b])
@@ -280,9 +287,30 @@ def sitting_episodes(
             moved = np.nonzero(np.hypot(*(log.robot_xy_m[b:] - log.robot_xy_m[b]).T) > 0.1)[0]
             if moved.size:
                 entry["robot_moved_after_s"] = float(log.stamps_s[b + int(moved[0])]) - t_up
+            apart = np.nonzero(np.hypot(*(log.robot_xy_m[b:] - log.target_xy_m[b:]).T) >= cfg.hold_m)[0]
+            if apart.size:
+                entry["at_hold_after_s"] = float(log.stamps_s[b + int(apart[0])]) - t_up
+            entry.update(_following_again(log, states, int(b)))
         out.append(entry)
         lo = hi
     return tuple(out)
+
+
+FOLLOWING_MOVED_M = 0.2
+"""The robot follows again once it has moved this far (m) since the target set off, recognising them as walking."""
+
+
+def _following_again(log: TrialLog, states: tuple[HumanState, ...], stood: int) -> dict[str, float | None]:
+    """When the target set off walking after rising at row ``stood``, and how soon the robot followed (s)."""
+    walking = [i for i in range(stood, len(log.target_state)) if log.target_state[i] is HumanState.WALKING]
+    if not walking:
+        return {"walked_at_s": None, "following_after_s": None}
+    w = walking[0]
+    t_walk = float(log.stamps_s[w])
+    moved = np.hypot(*(log.robot_xy_m[w:] - log.robot_xy_m[w]).T) > FOLLOWING_MOVED_M
+    follows = [k for k in np.nonzero(moved)[0] if states[w + int(k)] is HumanState.WALKING]
+    after = float(log.stamps_s[w + int(follows[0])]) - t_walk if follows else None
+    return {"walked_at_s": t_walk, "following_after_s": after}
 
 
 def _target_xy(truth: GroundTruth) -> tuple[FloatArray, float]:

@@ -4,11 +4,14 @@ For the command ``u`` (base frame) of one frame, in order:
 
 1. Yielding (:mod:`attendant.safety.yielding`): a person on a collision course with the
    robot, or a target who stopped with the robot on the line they walked along, replaces
-   ``u`` by the escape velocity (or zero when there is no way out).
+   ``u`` by the escape velocity (or zero when there is no way out). A walker whose body
+   faces away from their velocity is checked both ways (:func:`_yield`).
 2. Otherwise retreat (:func:`~attendant.safety.separation.retreat_velocity`): a person closer
    than their separation ``d_min``, or about to be within ``retreat_lookahead_s``, replaces
    ``u`` by a velocity straight away from them; for ``make_room_s`` after the target rose
-   from a seat, ``d_min`` for them is ``hold_m``.
+   from a seat, the robot moves across the seat's facing, along its row, out of the walkway
+   they are about to step into (:mod:`attendant.safety.making_room`), or, with no room
+   there, straight away from them to ``hold_m``.
 3. Closing speed (:func:`~attendant.safety.separation.limit_closing_speed`): towards each
    person at distance ``d`` the speed is at most
    ``sqrt(2 a_robot max(0, d - d_min + s_h^2 / (2 a_human)))``.
@@ -32,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from attendant.safety.making_room import MakeRoomConfig, make_room_velocity, seat_at
 from attendant.safety.scan_points import ScanPoints
 from attendant.safety.separation import (
     SeatedTimer,
@@ -96,7 +100,8 @@ class SafetyLayer:
         separation: speed and separation parameters.
         yielding: when and how the robot gets out of a person's way.
         robot_radius_m: the robot's footprint radius (m).
-        make_room_s: how long after the target rose from a seat it is kept at ``hold_m`` (s).
+        make_room_s: how long after the target rose from a seat the robot makes room (s).
+        making_room: how it makes room.
     """
 
     def __init__(
@@ -107,6 +112,7 @@ class SafetyLayer:
         yielding: YieldConfig,
         robot_radius_m: float,
         make_room_s: float,
+        making_room: MakeRoomConfig | None = None,
     ) -> None:
         self.nav_grid = nav_grid
         self.seats = tuple(seats)
@@ -114,6 +120,8 @@ class SafetyLayer:
         self.yielding = yielding
         self.robot_radius_m = robot_radius_m
         self.make_room_s = make_room_s
+        self.making_room = making_room or MakeRoomConfig()
+        self._rise: tuple[float, Seat | None] = (-math.inf, None)  # (rose at, the seat they rose from)
         iy, ix = np.nonzero(nav_grid.blocked)
         self._blocked_xy = nav_grid.cell_to_world(np.stack([ix, iy], axis=1)).reshape(-1, 2)
         self._blocked_tree = cKDTree(self._blocked_xy) if self._blocked_xy.shape[0] else None
@@ -139,11 +147,7 @@ class SafetyLayer:
             cmd = Twist2D(c * escape.vx_mps + s * escape.vy_mps, -s * escape.vx_mps + c * escape.vy_mps, cmd.wz_radps)
             reason = escape.reason
         else:
-            rx, ry = retreat_velocity(pose, nearby, sep, seated)
-            if now - scene.rose_at_s <= self.make_room_s:
-                # the target is rising: make room at once, back to the hold distance
-                qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
-                rx, ry = (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
+            rx, ry = self._retreat(scene, nearby, seated)
             if rx or ry:
                 cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
                 reason = "backing off from a person"
@@ -163,30 +167,67 @@ class SafetyLayer:
             reason = "slowed for a person"
         return Guarded(twist, reason, settled)
 
+    def _retreat(self, scene: SafetyScene, nearby: Sequence[Track], seated: frozenset[int]) -> tuple[float, float]:
+        """The velocity (map frame, m/s) backing the robot off people too near, or making room for a rising target."""
+        sep, pose, target, now = self.separation, scene.pose, scene.target, scene.stamp_s
+        if now - scene.rose_at_s > self.make_room_s:
+            return retreat_velocity(pose, nearby, sep, seated)
+        if self._rise[0] != scene.rose_at_s:
+            self._rise = (scene.rose_at_s, seat_at(target.x_m, target.y_m, self.seats, self.making_room))
+        seat = self._rise[1]
+        robot, legs = np.array([pose.x_m, pose.y_m]), np.array([target.x_m, target.y_m])
+        across = (
+            None
+            if seat is None
+            else make_room_velocity(robot, legs, seat.pose.yaw_rad, self.nav_grid.clearance_m, self.making_room)
+        )
+        if across is None:
+            # no seat known, or no room along its row: back straight away, to the hold distance
+            rx, ry = retreat_velocity(pose, nearby, sep, seated)
+            qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
+            return (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
+        others = [t for t in nearby if t.track_id != target.track_id]
+        ox, oy = retreat_velocity(pose, others, sep, seated)
+        vx, vy = across[0] + ox, across[1] + oy
+        norm = math.hypot(vx, vy)
+        cap = max(self.making_room.max_speed_mps, sep.retreat_max_mps)
+        return (vx * cap / norm, vy * cap / norm) if norm > cap else (vx, vy)
+
     def _yield(self, scene: SafetyScene, people: Sequence[Track], seated: frozenset[int]) -> Yield:
         """The escape from a person walking into the robot's place (:mod:`attendant.safety.yielding`).
 
         Every track counts (one coasting through a stride's occlusion too), a target recognised
         as sitting does not (one lowering onto a seat is not walking at the robot; a rise is
-        seen by :mod:`attendant.system.rising`).
+        seen by :mod:`attendant.system.rising`). A walker whose body yaw is off their velocity
+        is checked twice, walking where the body points
+        (:func:`~attendant.safety.yielding.anticipated_velocity`: turning) and where the
+        velocity points (the body's front and back cannot always be told apart from the
+        torso's outline: a person who stood up from a seat may be tracked facing the seat), and
+        the more urgent of the two escapes is taken.
         """
         target_id = scene.target_id
         sitting = scene.state is HumanState.SITTING and target_id is not None
         seen = [t for t in people if t.track_id not in seated and not (sitting and t.track_id == target_id)]
         xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
         sep = self.separation
-        v = np.array(
+        ahead = np.array(
             [
                 anticipated_velocity(t.vx_mps, t.vy_mps, t.yaw_rad, sep.turning_rad, sep.turning_min_speed_mps)
                 for t in seen
             ]
         ).reshape(-1, 2)
+        raw = np.array([[t.vx_mps, t.vy_mps] for t in seen]).reshape(-1, 2)
         now = scene.stamp_s
         memory = self.yielding.side_memory_s
         self._yield_sides = {k: m for k, m in self._yield_sides.items() if now - m[2] <= memory}
-        preferred = np.array([self._remembered_side(t.track_id, row) for t, row in zip(seen, v, strict=True)])
         robot = np.array([scene.pose.x_m, scene.pose.y_m])
-        escape = yield_velocity(robot, xy, v, self.nav_grid.clearance_m, self.yielding, preferred.reshape(-1, 2))
+        escape, v = Yield(), ahead
+        for hypothesis in (ahead, raw) if not np.array_equal(ahead, raw) else (ahead,):
+            rows = zip(seen, hypothesis, strict=True)
+            preferred = np.array([self._remembered_side(t.track_id, row) for t, row in rows]).reshape(-1, 2)
+            found = yield_velocity(robot, xy, hypothesis, self.nav_grid.clearance_m, self.yielding, preferred)
+            if found.active and found.time_s < escape.time_s:
+                escape, v = found, hypothesis
         if escape.active and (escape.away_x or escape.away_y):
             heading = math.atan2(float(v[escape.person, 1]), float(v[escape.person, 0]))
             self._yield_sides[seen[escape.person].track_id] = (escape.away_x, escape.away_y, now, heading)

@@ -111,7 +111,8 @@ class YieldConfig:
 @dataclass(frozen=True)
 class Yield:
     """The escape: map-frame velocity (m/s), the person it is for (their index), what the robot
-    does, and the direction (map frame, unit) it steps off their path in (0, 0: none)."""
+    does, the direction (map frame, unit) it steps off their path in (0, 0: none), and how soon
+    that person reaches the robot's place (``time_s``, s; inf when inactive)."""
 
     vx_mps: float = 0.0
     vy_mps: float = 0.0
@@ -119,6 +120,7 @@ class Yield:
     reason: str = ""
     away_x: float = 0.0
     away_y: float = 0.0
+    time_s: float = math.inf
 
     @property
     def active(self) -> bool:
@@ -211,7 +213,8 @@ def yield_velocity(
         if not _free(r, r + side * normal * distance_m, others, clearance, cfg):
             return None
         away = side * normal
-        return Yield(float(away[0] * speed), float(away[1] * speed), i, "stepping aside for a person", *away)
+        vx, vy = float(away[0] * speed), float(away[1] * speed)
+        return Yield(vx, vy, i, "stepping aside for a person", float(away[0]), float(away[1]), t_ca)
 
     own_lateral = d_ca if first * lateral >= 0.0 else -d_ca  # the robot's offset towards its side (m)
     escape = step_to(first, needed + 0.05)
@@ -228,8 +231,10 @@ def yield_velocity(
         return escape
     ahead = r + u * (cfg.max_speed_mps * cfg.horizon_s)
     if _free(r, ahead, others, clearance, cfg):
-        return Yield(float(u[0] * cfg.max_speed_mps), float(u[1] * cfg.max_speed_mps), i, "moving ahead of a person")
-    return Yield(0.0, 0.0, i, "a person is coming and there is no way out: stopped")
+        return Yield(
+            float(u[0] * cfg.max_speed_mps), float(u[1] * cfg.max_speed_mps), i, "moving ahead of a person", time_s=t_ca
+        )
+    return Yield(0.0, 0.0, i, "a person is coming and there is no way out: stopped", time_s=t_ca)
 
 
 def _free(start: FloatArray, end: FloatArray, others: FloatArray, clearance: ClearanceFn, cfg: YieldConfig) -> bool:

@@ -106,7 +106,13 @@ def build_attendant(
         selector = follow_only_table(cfg)
     nav_grid = navigation_grid(grid, seats)
     safety = SafetyLayer(
-        nav_grid, seats, cfg.separation, cfg.yielding, cfg.planner.robot_radius_m, cfg.rising.make_room_s
+        nav_grid,
+        seats,
+        cfg.separation,
+        cfg.yielding,
+        cfg.planner.robot_radius_m,
+        cfg.rising.make_room_s,
+        cfg.making_room,
     )
     return Attendant(
         grid,

@@ -27,6 +27,7 @@ from attendant.navigation.planner import PlannerConfig
 from attendant.navigation.pursuit import PursuitConfig
 from attendant.perception.detector import PeopleDetectorConfig
 from attendant.recognition.state_machine import StateMachineConfig
+from attendant.safety.making_room import MakeRoomConfig
 from attendant.safety.separation import SeparationConfig
 from attendant.safety.watchdog import WatchdogConfig
 from attendant.safety.yielding import YieldConfig
@@ -90,7 +91,7 @@ class AttendantConfig:
             (the separation rule reads that velocity).
         pursuit: while following, the follow goal is pursued directly (the person's velocity
             plus a correction) when it is near and the way to it is clear; the planner otherwise.
-        watchdog, separation, yielding, rising, detector, lock, state_machine, follow, waiting, mcl, planner,
+        watchdog, separation, yielding, rising, making_room, detector, lock, state_machine, follow, waiting, mcl, planner,
         controller: each stage's own configuration. The planner keeps 0.15 m between the
             robot's footprint and the map (tracking errors of up to 0.1 m were measured when the
             robot brakes while turning), and the waiting-position search inflates obstacles by
@@ -125,6 +126,7 @@ class AttendantConfig:
     separation: SeparationConfig = field(default_factory=SeparationConfig)
     yielding: YieldConfig = field(default_factory=YieldConfig)
     rising: RiseConfig = field(default_factory=RiseConfig)
+    making_room: MakeRoomConfig = field(default_factory=MakeRoomConfig)
     detector: PeopleDetectorConfig = field(default_factory=PeopleDetectorConfig)
     tracker: TrackerConfig = field(
         default_factory=lambda: TrackerConfig(motion=MotionConfig(accel_std_mps2=1.5), fixed_frame_id="map")
