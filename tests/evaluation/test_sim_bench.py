@@ -122,3 +122,20 @@ def test_the_aware_crowd_is_eight_robot_aware_people(tmp_path: Path) -> None:
     scenario = aware_crowd_scenario(tmp_path)
     people = (scenario.target, *scenario.others)
     assert len(people) == 8 and all(p.aware for p in people)
+
+
+def test_several_scenarios_are_timed_each_and_summarised(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(bench, "irsim_available", lambda: False)
+    heard: list[str] = []
+    out = bench.run_benchmarks(["scenario1", "scenario2"], 3, 2, 0, repeats=1, progress=heard.append)
+    first, second = out["per_scenario"]
+    assert [first["scene"]["scenario"], second["scene"]["scenario"]] == ["scenario1", "scenario2"]
+    medians = [first["sim_step_ms_median"], second["sim_step_ms_median"]]
+    assert out["sim_step_ms_median_range"] == [min(medians), max(medians)]
+    assert out["sim_step_ms_median"] == pytest.approx(sum(medians) / 2, abs=1e-4)
+    assert out["irsim_step_ms_median"] is None and out["speedup_vs_irsim_range"] is None
+    # the robot-aware crowd is timed once, not per scenario
+    assert out["sim_step_ms_median_8_aware"] > 0 and "sim_step_ms_median_8_aware" not in first | second
+    assert sum("robot-aware" in h for h in heard) == 1 and heard[0].startswith("scenario 1/2 scenario1: ")
+    one = bench.run_benchmarks(["scenario1"], 3, 2, 0, repeats=1)
+    assert one["scene"]["scenario"] == "scenario1" and "per_scenario" not in one  # one scenario: as run_benchmark

@@ -119,3 +119,47 @@ def test_without_filterpy_its_figures_are_null_with_the_reason(monkeypatch: pyte
     out = bench.bench_ukf(2, 40, time.perf_counter)
     assert out["filterpy_one_us_median"] is None and out["filterpy_loop_per_filter_us_median"] is None
     assert "not installed" in out["filterpy_reason"] and out["ukf_one_us_median"] > 0.0
+
+
+def test_a_scenario_gives_its_people_as_detections_seen_from_the_robot() -> None:
+    from attendant.types import DetectionKind
+    from attendant.world.scenario import load_scenario, resolve_scenario
+
+    scenario = load_scenario(resolve_scenario("scenario2"))  # the target and a bystander
+    people = bench.scenario_detections(scenario, 12, False, 0, np.random.default_rng(0))
+    legs = bench.scenario_detections(scenario, 12, True, 0, np.random.default_rng(0))
+    assert len(people) == len(legs) == 12
+    assert all(len(dets) == 2 and {d.kind for d in dets} == {DetectionKind.PERSON} for _, _, dets in people)
+    assert all(len(dets) == 4 and {d.kind for d in dets} == {DetectionKind.LEG} for _, _, dets in legs)
+    stamps = [s for s, _, _ in people]
+    assert stamps == sorted(stamps) and stamps[1] - stamps[0] == pytest.approx(0.025)
+    # in the robot's frame: mapped back with the robot's pose they lie near the people's true places
+    from attendant.sim import SimEnv
+    from attendant.sim.gt_follower import FollowerConfig, GroundTruthFollower
+
+    env = SimEnv(scenario)
+    follower = GroundTruthFollower(scenario, FollowerConfig(robot=env.config.robot))
+    env.reset(0)
+    truth = env.truth()
+    _, truth = env.step(follower.command(truth))
+    stamp, robot, dets = people[0]
+    assert stamp == truth.stamp_s and robot == truth.robot
+    seen = robot.transform_points(np.array([[d.x_m, d.y_m] for d in dets]))
+    true = np.array([[p.pose.x_m, p.pose.y_m] for p in truth.people])
+    assert np.max(np.abs(seen - true)) < 0.15  # 0.03 m noise
+
+
+def test_the_tracker_is_timed_on_every_frame_but_the_first_fifth() -> None:
+    from attendant.evaluation.tracking.bench_figures import scenario_tracking_figures
+    from attendant.world.scenario import load_scenario, resolve_scenario
+
+    scenario = load_scenario(resolve_scenario("scenario2"))
+    frames = bench.scenario_detections(scenario, 25, False, 0, np.random.default_rng(0))
+    assert bench.time_tracker_on(frames, time.perf_counter).shape == (20,)
+    counted: list[tuple[int, int]] = []
+    out = scenario_tracking_figures(
+        [scenario, scenario], 20, 40, 2, time.perf_counter, lambda d, t, w="": counted.append((d, t))
+    )
+    assert [s["people"] for s in out["per_scenario"]] == [2, 2] and out["scenarios"] == 2
+    assert out["tracking_ms_median"] > 0 and out["ukf_filters_per_batch"] == 2
+    assert counted == [(0, 2), (1, 2), (2, 2)]

@@ -10,7 +10,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.commands.common import Command, positive_int, seed
+from attendant.commands.common import (
+    Command,
+    add_scenario_options,
+    check_scenario_choice,
+    positive_int,
+    scenario_groups,
+    scenario_paths,
+    scenario_source,
+    seed,
+)
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 
@@ -58,18 +67,6 @@ def _resume(args: argparse.Namespace) -> Resume:
     return Resume(args.out / RESULTS_NAME, "experiment attending", arguments)
 
 
-def _scenarios(names: list[str] | None) -> list[Path]:
-    from attendant.world.scenario import resolve_scenario, shipped_scenarios
-
-    if not names:
-        return shipped_scenarios()
-    paths = [resolve_scenario(n) for n in names]
-    for p in paths:
-        if not p.exists():
-            raise AttendantError(f"{p}: no such scenario file or shipped scenario")
-    return paths
-
-
 def _write(
     folder: Path, paths: list[Path], title: str, intro: str, summary: dict[str, Any], results: list[TrialResult]
 ) -> Path:
@@ -89,16 +86,13 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the subjects (default 0)")
     parser.add_argument("--jobs", type=positive_int, default=2, help="parallel processes (default 2)")
-    parser.add_argument(
-        "--scenario", action="append", help="scenario name or file (repeatable; default: the four shipped)"
-    )
-    parser.add_argument(
-        "--family",
-        metavar="NAME[:SPLIT]",
-        help="generate --subjects scenarios of a family (split default test, from its first seed) into "
+    add_scenario_options(
+        parser,
+        "scenario name or file (repeatable; default: the four shipped)",
+        "generate --subjects scenarios of a family (split default test, from its first seed) into "
         "OUT/scenarios and run each once per condition",
+        "run every scenario file of a folder once per condition",
     )
-    parser.add_argument("--scenario-dir", type=Path, help="run every scenario file of a folder once per condition")
     parser.add_argument(
         "--out", type=Path, default=Path("report/attending"), help="report folder (default report/attending)"
     )
@@ -123,8 +117,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
     if args.subjects < 2:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
-    if sum(x is not None for x in (args.family, args.scenario_dir, args.scenario)) > 1:
-        raise AttendantError("give at most one of --scenario, --family and --scenario-dir")
+    check_scenario_choice(args)
     with interrupts():
         if args.family is not None or args.scenario_dir is not None:
             return _run_groups(args, cfg)
@@ -135,7 +128,7 @@ def _run_shipped(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
     """The experiment over the shipped scenarios (or ``--scenario`` files) with simulated subjects."""
     from attendant.experiments.attending import run_attending_experiment
 
-    paths = _scenarios(args.scenario)
+    paths = scenario_paths(args.scenario)
     record_dir = _recordings(args.out) if args.record else None
     with ProgressBar("trials", args.quiet) as bar:
         summary, results = run_attending_experiment(
@@ -159,27 +152,14 @@ def _run_shipped(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
 def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
     """The experiment over generated scenarios (``--family``) or a folder of them (``--scenario-dir``)."""
     from attendant.experiments.attending import run_attending_experiment
-    from attendant.experiments.groups import family_groups, folder_groups
 
-    groups = family_groups(args.family, args.subjects, args.out) if args.family else folder_groups(args.scenario_dir)
+    groups = scenario_groups(args, args.subjects, args.out)
     record_dir = _recordings(args.out) if args.record else None
     with ProgressBar("trials", args.quiet) as bar:
         summary, results = run_attending_experiment(
             cfg, args.jobs, [], _trial_lines(bar), record_dir, groups, _resume(args), bar, bar.line
         )
-    from attendant.scenarios.generate import provenance
-    from attendant.world.scenario import load_scenario
-
-    seeds: dict[str, list[int]] = {}
-    for path, label in groups.items():
-        tag = provenance(load_scenario(path).description)
-        if tag is not None:
-            seeds.setdefault(label, []).append(tag[2])
-    summary["source"] = {
-        "family": args.family,
-        "scenario_dir": None if args.scenario_dir is None else str(args.scenario_dir),
-        "seeds": seeds,
-    }
+    summary["source"] = scenario_source(args, groups)
     labels = sorted(set(groups.values()))
     intro = (
         f"The attending experiment on {len(groups)} scenario file(s) of {', '.join(labels)}: each file is one "
@@ -213,7 +193,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     )
     start = time.perf_counter()
     cfg = ExperimentConfig(subjects=1, seed=args.seed)
-    paths = _scenarios(None)
+    paths = scenario_paths(None)
     record_dir = _recordings(args.out) if args.record else None
     with interrupts():
         with ProgressBar("trials", args.quiet) as bar:
@@ -246,7 +226,7 @@ def _run_bench(args: argparse.Namespace) -> int:
     from attendant.recognition import load_default_model
     from attendant.world.scenario import load_scenario
 
-    scenario = load_scenario(_scenarios([args.scenario])[0])
+    scenario = load_scenario(scenario_paths([args.scenario])[0])
     hcrf = load_default_model()
     warm_up(None, lambda message: print(message, file=sys.stderr), hcrf)
     cold = run_trial(scenario, args.seed, True, hcrf)  # the process's first episode: one-off set-up included

@@ -8,10 +8,11 @@ import json
 import math
 import os
 import sys
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.commands.common import Command, seed
+from attendant.commands.common import ChosenScenarios, Command, add_scenario_options, chosen_scenarios, seed
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 
@@ -34,6 +35,12 @@ training code (a test keeps them equal)."""
 
 DEFAULT_MODEL_OUT = "leg_model.npz"
 """Where ``train detector`` writes its model by default: this file in the current folder."""
+
+FAMILY_COUNT = 4
+"""Scenarios of ``--family`` the simulated scans of ``train detector`` and ``eval detection-lobo`` are drawn from
+(unless ``--count`` says; as many as the shipped ones)."""
+TRAINING_SPLIT = "train"
+"""The split of ``--family`` when none is given: training and tuning use train or validation seeds, never test."""
 
 
 def _detector(model: Path | None, threshold: float | None) -> LegDetector:
@@ -216,6 +223,14 @@ def _add_model_options(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_TREE_LEAVES,
         help=f"maximum leaves of a tree, grown best-first, 'none' for no limit (default {_or_none(DEFAULT_TREE_LEAVES)})",
     )
+    add_scenario_options(
+        parser,
+        "scenario name or file the simulated scans come from (repeatable; default: the four shipped)",
+        "the simulated scans come from generated worlds of a family: --count of them from the split's first seed "
+        "(split train or validation, default train; never test)",
+        "the simulated scans come from every scenario file of a folder (none of the test split)",
+        count_help=f"scenarios of --family (default {FAMILY_COUNT}; episodes take them in turn until --sim-scans are made)",
+    )
     parser.add_argument("--seed", type=seed, default=0, help="seed of the simulated scans and the learner (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_quiet(parser)
@@ -235,7 +250,19 @@ def _or_none(value: int | None) -> str:
     return "none" if value is None else str(value)
 
 
-def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataConfig]:
+def _sim_scenarios(args: argparse.Namespace) -> AbstractContextManager[ChosenScenarios]:
+    """The scenarios of the simulated scans (a context manager: ``--family`` is generated into a temporary folder).
+
+    The test split is refused (also a folder's or a file's recorded one), and so is a scenario
+    option with ``--sim-scans 0``, before anything is read or trained.
+    """
+    chosen = args.scenario is not None or args.family is not None or args.scenario_dir is not None
+    if args.sim_scans == 0 and chosen:
+        raise AttendantError("--scenario, --family and --scenario-dir choose the simulated scans: give --sim-scans > 0")
+    return chosen_scenarios(args, None, FAMILY_COUNT, default_split=TRAINING_SPLIT, tuning=True)
+
+
+def _model_choice(args: argparse.Namespace, scenarios: ChosenScenarios) -> tuple[ClassifierChoice, SimDataConfig]:
     """The classifier choice and the simulated data of the model options (see :func:`_add_model_options`)."""
     from attendant.evaluation.perception.sim_data import SimDataConfig
     from attendant.evaluation.perception.training import DEFAULT_FEATURES, ClassifierChoice, TreeShape
@@ -247,14 +274,17 @@ def _model_choice(args: argparse.Namespace) -> tuple[ClassifierChoice, SimDataCo
         shape = TreeShape(args.trees, args.tree_depth, args.tree_leaves)
     except ValueError as exc:
         raise AttendantError(f"tree options: {exc}") from None
-    return ClassifierChoice(args.classifier, features, shape), SimDataConfig(scans=args.sim_scans, seed=args.seed)
+    given = args.scenario is not None or args.family is not None or args.scenario_dir is not None
+    sim = SimDataConfig(scans=args.sim_scans, seed=args.seed, scenarios=scenarios.names if given else ())
+    return ClassifierChoice(args.classifier, features, shape), sim
 
 
 def _run_train(args: argparse.Namespace) -> int:
-    from attendant.evaluation.perception.training import TrainingConfig
+    from attendant.evaluation.perception.training import TrainingConfig, fit_training_data
     from attendant.evaluation.perception.training_runs import (
+        fit_message,
+        gather_training_data_steps,
         model_metadata,
-        train_leg_classifier_steps,
         training_bags,
         training_summary,
     )
@@ -264,28 +294,35 @@ def _run_train(args: argparse.Namespace) -> int:
 
     out = _model_out(args.out)
     positive, negative = training_bags(args.real == "yes", args.positive, args.negative)
+    with _sim_scenarios(args) as scenarios:
+        try:
+            choice, sim = _model_choice(args, scenarios)
+            config = TrainingConfig(
+                positive=tuple(_parts(positive)),
+                negative=tuple(_parts(negative)),
+                sim=sim,
+                choice=choice,
+                unlabelled_as_negative=not args.ignore_unlabelled,
+                negative_ratio=args.negative_ratio,
+                seed=args.seed,
+            )
+            with interrupts():
+                with ProgressBar("reading data", args.quiet, estimate=False) as bar:
+                    bar.line(f"reading {len(positive) + len(negative)} bags and simulating {sim.scans} scans ...")
+                    data = gather_training_data_steps(config, LEG_BAGS, bar)
+                with ProgressBar("trees", args.quiet) as bar:
+                    bar.line(fit_message(config, data))
+                    result = fit_training_data(data, config, bar)
+        except ValueError as exc:
+            raise AttendantError(str(exc)) from None
+    source = scenarios.source if sim.scans > 0 else None
     try:
-        choice, sim = _model_choice(args)
-        config = TrainingConfig(
-            positive=tuple(_parts(positive)),
-            negative=tuple(_parts(negative)),
-            sim=sim,
-            choice=choice,
-            unlabelled_as_negative=not args.ignore_unlabelled,
-            negative_ratio=args.negative_ratio,
-            seed=args.seed,
-        )
-        with interrupts(), ProgressBar("training", args.quiet, estimate=False) as bar:
-            bar.line("gathering data and training ...")
-            result = train_leg_classifier_steps(config, LEG_BAGS, bar)
-    except ValueError as exc:
-        raise AttendantError(str(exc)) from None
-    try:
-        save_classifier(out, result.classifier, FEATURE_NAMES, model_metadata(config, result, positive, negative))
+        metadata = model_metadata(config, result, positive, negative, source)
+        save_classifier(out, result.classifier, FEATURE_NAMES, metadata)
     except OSError as exc:
         raise AttendantError(f"{out}: cannot write the model: {exc}") from None
     print(f"wrote the model to {out.resolve()} (use it with --model {out})", file=sys.stderr)
-    _emit(training_summary(out, result), args.json)
+    _emit(training_summary(out, result, source), args.json)
     return 0
 
 
@@ -322,21 +359,26 @@ def _run_lobo(args: argparse.Namespace) -> int:
     from attendant.io.leg_bags import LEG_BAGS
 
     positive, negative = lobo_bags(args.positive, args.negative)
-    try:
-        choice, sim = _model_choice(args)
-        config = TrainingConfig(
-            sim=sim,
-            choice=choice,
-            negative_ratio=args.negative_ratio,
-            seed=args.seed,
-        )
-        pos_parts, neg_part = _parts(positive), _parts([negative])[0]
-        with interrupts(), ProgressBar("folds", args.quiet) as bar:
-            bar.line(f"leave-one-bag-out over {len(positive)} bags ...")
-            folds = leave_one_bag_out_steps(pos_parts, neg_part, args.train_fraction, config, LEG_BAGS, bar, bar.line)
-    except ValueError as exc:
-        raise AttendantError(str(exc)) from None
-    result = lobo_figures(folds)
+    with _sim_scenarios(args) as scenarios:
+        try:
+            choice, sim = _model_choice(args, scenarios)
+            config = TrainingConfig(
+                sim=sim,
+                choice=choice,
+                negative_ratio=args.negative_ratio,
+                seed=args.seed,
+            )
+            pos_parts, neg_part = _parts(positive), _parts([negative])[0]
+            with interrupts(), ProgressBar("folds", args.quiet) as bar:
+                bar.line(f"leave-one-bag-out over {len(positive)} bags ...")
+                folds = leave_one_bag_out_steps(
+                    pos_parts, neg_part, args.train_fraction, config, LEG_BAGS, bar, bar.line
+                )
+        except ValueError as exc:
+            raise AttendantError(str(exc)) from None
+    result: dict[str, Any] = lobo_figures(folds)
+    if sim.scans > 0:
+        result["source"] = scenarios.source
     if args.json:
         print(json.dumps(result))
     else:

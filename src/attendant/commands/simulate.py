@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.commands.common import Command, seed
+from attendant.commands.common import Command, add_scenario_options, chosen_scenarios, seed
 from attendant.errors import AttendantError
 
 GIF_FPS = 5.0
@@ -71,10 +71,14 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
 def _add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument(
-        "--scenario",
-        default="scenario2",
-        help="scenario file or shipped name the scene is built from (default scenario2)",
+    add_scenario_options(
+        parser,
+        "scenario file or shipped name the scene is built from (default scenario2)",
+        "time generated worlds of a family instead: --count of them from the split's first seed (split default "
+        "test), each as one scene",
+        "time every scenario file of a folder, each as one scene",
+        repeatable=False,
+        count_help="scenarios of --family (default 1)",
     )
     parser.add_argument("--steps", type=int, default=800, help="simulator steps timed per repeat (default 800)")
     parser.add_argument(
@@ -88,20 +92,27 @@ def _add_bench_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_bench(args: argparse.Namespace) -> int:
-    from attendant.evaluation.sim.bench import run_benchmark
+    from attendant.evaluation.sim.bench import run_benchmarks
+    from attendant.evaluation.sim.episode import DEFAULT_SCENARIO
 
     if min(args.steps, args.irsim_steps, args.repeats, args.other_steps) < 1:
         raise AttendantError("--steps, --irsim-steps, --repeats and --other-steps must be >= 1")
-    print(f"timing the simulator and IR-SIM on {args.scenario} ...", file=sys.stderr)
-    result = run_benchmark(
-        args.steps,
-        args.irsim_steps,
-        args.seed,
-        repeats=args.repeats,
-        other_steps=args.other_steps,
-        scenario_name=args.scenario,
-        progress=lambda msg: print(f"  {msg}", file=sys.stderr),
-    )
+    with chosen_scenarios(args, [DEFAULT_SCENARIO], 1) as chosen:
+        if args.family is not None or args.scenario_dir is not None:
+            what = f"{len(chosen.paths)} scenario(s) of {args.family or args.scenario_dir}"
+        else:
+            what = args.scenario or DEFAULT_SCENARIO
+        print(f"timing the simulator and IR-SIM on {what} ...", file=sys.stderr)
+        result = run_benchmarks(
+            chosen.names,
+            args.steps,
+            args.irsim_steps,
+            args.seed,
+            repeats=args.repeats,
+            other_steps=args.other_steps,
+            progress=lambda msg: print(f"  {msg}", file=sys.stderr),
+        )
+    result["source"] = chosen.source
     if args.json:
         print(json.dumps(result))
     else:

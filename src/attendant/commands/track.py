@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from attendant.commands.common import Command, emit
+from attendant.commands.common import Command, add_scenario_options, check_scenario_choice, chosen_scenarios, emit
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 from attendant.evaluation.tracking.recorded_config import RecordedTrackingConfig
@@ -184,41 +184,57 @@ def _add_eval(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+FAMILY_COUNT = 4
+"""Scenarios of ``--family`` that ``eval tracking-sim`` and ``bench tracking`` run unless ``--count`` says."""
+
+
 def _run_eval_sim(args: argparse.Namespace) -> int:
     from attendant.evaluation.tracking.sim_figures import SimTrackingConfig, sim_tracking_figures
     from attendant.evaluation.tracking.simulation import EpisodeConfig
     from attendant.perception import LegDetectorConfig
 
-    try:
-        config = SimTrackingConfig(
-            scenarios=tuple(args.scenario or ()),
-            seeds=args.seeds,
-            crossing=args.crossing,
-            detector=LegDetectorConfig(threshold=args.leg_threshold),
-            model=args.model,
-            episode=EpisodeConfig(duration_s=args.duration_s),
-        )
-    except ValueError as exc:
-        raise AttendantError(str(exc)) from None
-    with interrupts(), ProgressBar("episodes", args.quiet) as bar:
+    with chosen_scenarios(args, None, FAMILY_COUNT) as chosen:
+        generated = args.family is not None or args.scenario_dir is not None
+        try:
+            config = SimTrackingConfig(
+                scenarios=chosen.names,
+                seeds=args.seeds,
+                crossing=args.crossing and not generated,  # the crossing paths are laid out in the shipped corridors
+                detector=LegDetectorConfig(threshold=args.leg_threshold),
+                model=args.model,
+                episode=EpisodeConfig(duration_s=args.duration_s),
+            )
+        except ValueError as exc:
+            raise AttendantError(str(exc)) from None
+        with interrupts(), ProgressBar("episodes", args.quiet) as bar:
 
-        def line(message: str) -> None:  # on a log file; the bar shows the episode itself
-            if not bar.drawn:
-                bar.line(f"attendant: {message}")
+            def line(message: str) -> None:  # on a log file; the bar shows the episode itself
+                if not bar.drawn:
+                    bar.line(f"attendant: {message}")
 
-        figures = sim_tracking_figures(config, line, bar)
-    emit(figures, args.json)
+            figures = sim_tracking_figures(config, line, bar)
+    emit({**figures, "source": chosen.source}, args.json)
     return 0
 
 
 def _add_eval_sim(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", action="append", help="scenario name or file (default: the four shipped ones)")
+    add_scenario_options(
+        parser,
+        "scenario name or file (repeatable; default: the four shipped ones)",
+        "generated worlds of a family instead: --count of them from the split's first seed (split default test), "
+        "without the crossing variants",
+        "every scenario file of a folder instead (without the crossing variants)",
+        count_help=f"scenarios of --family (default {FAMILY_COUNT})",
+    )
     parser.add_argument("--seeds", type=int, default=1, help="episodes per scenario (seeds 0..N-1, default 1)")
     parser.add_argument(
         "--duration-s", type=float, default=None, help="simulated time per episode (default: scenario's)"
     )
     parser.add_argument(
-        "--no-crossing", dest="crossing", action="store_false", help="do not add the crossing-bystander variants"
+        "--no-crossing",
+        dest="crossing",
+        action="store_false",
+        help="do not add the crossing-bystander variants (never added to --family or --scenario-dir worlds)",
     )
     parser.add_argument("--model", type=Path, default=None, help="leg classifier model (default: the shipped one)")
     parser.add_argument("--leg-threshold", type=float, default=0.5, help="leg probability threshold (default 0.5)")
@@ -231,21 +247,50 @@ def _run_bench(args: argparse.Namespace) -> int:
 
     if args.people < 1 or args.scans < 10 or args.repeats < 40:
         raise AttendantError("need --people >= 1, --scans >= 10, --repeats >= 40")
+    check_scenario_choice(args)
+    if args.scenario is None and args.family is None and args.scenario_dir is None:
+        from attendant.evaluation.tracking.bench_figures import tracking_bench_figures
 
-    from attendant.evaluation.tracking.bench_figures import tracking_bench_figures
+        print("attendant: timing the tracker and one UKF step, ours and filterpy's ...", file=sys.stderr)
+        emit(tracking_bench_figures(args.people, args.scans, args.repeats, time.perf_counter), args.json)
+        return 0
+    from attendant.evaluation.tracking.bench_figures import scenario_tracking_figures
+    from attendant.world.scenario import load_scenario
 
-    print("attendant: timing the tracker and one UKF step, ours and filterpy's ...", file=sys.stderr)
-    emit(tracking_bench_figures(args.people, args.scans, args.repeats, time.perf_counter), args.json)
+    with chosen_scenarios(args, None, 1) as chosen:
+        scenarios = [load_scenario(p) for p in chosen.paths]
+        print(
+            f"attendant: timing the tracker on the people of {len(scenarios)} scenario(s), "
+            "and one UKF step, ours and filterpy's ...",
+            file=sys.stderr,
+        )
+        with interrupts(), ProgressBar("scenarios", args.quiet) as bar:
+            figures = scenario_tracking_figures(
+                scenarios, args.scans, args.repeats, args.people, time.perf_counter, bar
+            )
+    emit({**figures, "source": chosen.source}, args.json)
     return 0
 
 
 def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--people", type=int, default=10, help="people in the scene, and filters per UKF batch (default 10)"
+        "--people",
+        type=int,
+        default=10,
+        help="people in the synthetic scene, and filters per UKF batch (default 10; a scenario brings its own people)",
     )
-    parser.add_argument("--scans", type=int, default=400, help="scans timed (default 400)")
+    add_scenario_options(
+        parser,
+        "time the tracker on the people of a scenario file or shipped name instead of the synthetic scene "
+        "(repeatable), the robot following the target",
+        "... on generated worlds of a family: --count of them from the split's first seed (split default test)",
+        "... on every scenario file of a folder",
+        count_help="scenarios of --family (default 1)",
+    )
+    parser.add_argument("--scans", type=int, default=400, help="scans timed (default 400; per scenario)")
     parser.add_argument("--repeats", type=int, default=2000, help="UKF steps timed (default 2000)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_quiet(parser)
 
 
 COMMANDS = [

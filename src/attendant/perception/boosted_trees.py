@@ -6,13 +6,16 @@ arrays ``(T, N)`` (feature, threshold, left and right child, value per node of e
 ``T`` trees) walked by :func:`_ensemble_sum`; its log-odds are recalibrated by a sigmoid
 fitted (Platt) on cross-validated decision values. Its state is plain arrays
 (:meth:`~TreeEnsembleLegClassifier.to_arrays`), saved and loaded by
-:mod:`attendant.perception.classifier`.
+:mod:`attendant.perception.classifier`. A fit tells a :class:`~attendant.progress.Progress`
+each tree it adds (scikit-learn's ``monitor`` hook, which only watches: the model is the
+same with or without it).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -25,6 +28,7 @@ from attendant.perception.classifier_common import (
     select_columns,
     sigmoid,
 )
+from attendant.progress import Progress, no_progress
 from attendant.types import FloatArray
 
 
@@ -77,6 +81,36 @@ def check_tree_shape(trees: int, depth: int | None, leaves: int | None) -> None:
         raise ValueError("limit the trees by depth, leaves or both")
 
 
+class _TreeCount:
+    """Counts the trees of the fits of one :meth:`TreeEnsembleLegClassifier.fit` for a :class:`Progress`."""
+
+    def __init__(self, progress: Progress, total: int, first: str) -> None:
+        self.progress = progress
+        self.total = total
+        self.done = 0
+        self.base = 0
+        if progress is not no_progress:
+            progress(0, total, first)
+
+    def monitor(self, what: str) -> Callable[[int, object, dict[str, Any]], bool] | None:
+        """scikit-learn's ``monitor`` for the next fit (None when no one is told: the fit as before)."""
+        self.base = self.done
+        if self.progress is no_progress:
+            return None
+
+        def tree_done(stage: int, _model: object, _locals: dict[str, Any]) -> bool:
+            self.done = self.base + stage + 1
+            self.progress(self.done, self.total, what)
+            return False  # never stops the fit early
+
+        return tree_done
+
+    def finish(self) -> None:
+        """The last tree is told (already, unless a fit ended early)."""
+        if self.progress is not no_progress and self.done < self.total:
+            self.progress(self.total, self.total, "")
+
+
 @dataclass
 class TreeEnsembleLegClassifier:
     """Gradient-boosted trees leg classifier (see the module docstring).
@@ -119,11 +153,13 @@ class TreeEnsembleLegClassifier:
         seed: int = 0,
         folds: NDArray[np.int64] | None = None,
         negative_weight: float = 1.0,
+        progress: Progress = no_progress,
     ) -> TreeEnsembleLegClassifier:
         """Fit on ``features`` ``(n, len(all_feature_names))`` and 0/1 ``labels`` ``(n,)``.
 
         ``folds`` ``(n,)``: the calibration fold of each row (see :func:`calibration_splitter`);
-        ``negative_weight``: see :func:`fit_platt`.
+        ``negative_weight``: see :func:`fit_platt`. ``progress`` counts the trees of every
+        fit, ``(K + 1) * trees`` for ``K`` calibration folds then the final model.
         """
         self.feature_names_ = tuple(self.feature_names)
         self.columns_ = feature_columns(self.all_feature_names, self.feature_names_)
@@ -136,14 +172,19 @@ class TreeEnsembleLegClassifier:
             )
         held_out = np.zeros(labels.shape[0])
         cv = calibration_splitter(self.calibration_folds, seed, folds)
-        for train, test in cv.split(x, labels):
+        splits = list(cv.split(x, labels))
+        fold = [f"calibration fold {k + 1} of {len(splits)}" for k in range(len(splits))]
+        count = _TreeCount(progress, (len(splits) + 1) * self.trees, fold[0] if fold else "the model")
+        for k, (train, test) in enumerate(splits):
             m = self._model(seed)
-            m.fit(x[train], labels[train], sample_weight=weights[train])  # type: ignore[attr-defined]
+            monitor = count.monitor(fold[k])
+            m.fit(x[train], labels[train], sample_weight=weights[train], monitor=monitor)  # type: ignore[attr-defined]
             held_out[test] = m.decision_function(x[test])  # type: ignore[attr-defined]
         self.sigmoid_a_, self.sigmoid_b_ = fit_platt(held_out, labels, negative_weight)
         self.held_out_probability_ = sigmoid(-(self.sigmoid_a_ * held_out + self.sigmoid_b_))
         model = self._model(seed)
-        model.fit(x, labels, sample_weight=weights)  # type: ignore[attr-defined]
+        model.fit(x, labels, sample_weight=weights, monitor=count.monitor("the model"))  # type: ignore[attr-defined]
+        count.finish()
         self._flatten(model)
         return self
 

@@ -1,8 +1,9 @@
 """Simulated training and test frames for the leg detector: a ground-truth follower in the shipped scenarios.
 
-A robot follows the target of each shipped scenario at a distance drawn per episode; every
-cluster of a shin-height scan within ``match_radius_m`` of a true leg is a leg and every
-other one a non-leg.
+A robot follows the target of each shipped scenario (or of the scenario files of
+``SimDataConfig.scenarios``: a generated family's train or validation worlds) at a distance
+drawn per episode, one episode per scenario in turn; every cluster of a shin-height scan
+within ``match_radius_m`` of a true leg is a leg and every other one a non-leg.
 """
 
 from __future__ import annotations
@@ -19,12 +20,16 @@ from attendant.types import FloatArray, LaserScan, Pose2D, Twist2D
 
 @dataclass(frozen=True)
 class SimDataConfig:
-    """Simulated training scans: how many, sampled every ``stride_steps`` steps, following distances (m)."""
+    """Simulated training scans: how many, sampled every ``stride_steps`` steps, following distances (m).
+
+    ``scenarios``: scenario names or files the episodes cycle through (empty: the shipped ones).
+    """
 
     scans: int = 2000
     stride_steps: int = 6
     follow_distance_range_m: tuple[float, float] = (0.8, 4.5)
     seed: int = 0
+    scenarios: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.scans < 0 or self.stride_steps < 1:
@@ -57,11 +62,12 @@ def _follow_command(robot: Pose2D, target: Pose2D, distance_m: float) -> Twist2D
 
 
 def simulated_frames(config: SimDataConfig, frames: int) -> Iterator[SimFrame]:
-    """``frames`` rig frames from the shipped scenarios, episodes seeded from ``config.seed``."""
+    """``frames`` rig frames from the scenarios of ``config`` in turn, episodes seeded from ``config.seed``."""
     from attendant.sim import SimEnv
-    from attendant.world.scenario import load_scenario, shipped_scenarios
+    from attendant.world.scenario import load_scenario, resolve_scenario, shipped_scenarios
 
-    scenarios = [load_scenario(p) for p in shipped_scenarios()]
+    files = [resolve_scenario(n) for n in config.scenarios] if config.scenarios else shipped_scenarios()
+    scenarios = [load_scenario(p) for p in files]
     rng = np.random.default_rng(config.seed)
     produced = 0
     episode = 0

@@ -34,6 +34,7 @@ from attendant.perception.classifier import (
     check_tree_shape,
 )
 from attendant.perception.features import FEATURE_NAMES
+from attendant.progress import Progress, no_progress
 from attendant.types import FloatArray
 
 LABEL_TOPIC = "/leg_cluster_positions"
@@ -165,19 +166,25 @@ def fit_classifier(
     seed: int = 0,
     folds: NDArray[np.int64] | None = None,
     negative_weight: float = 1.0,
+    progress: Progress = no_progress,
 ) -> RbfSvmLegClassifier | TreeEnsembleLegClassifier:
     """Fit the learner of ``choice`` on ``features`` ``(n, F)`` / ``labels`` ``(n,)``.
 
     ``folds`` ``(n,)``: calibration folds; ``negative_weight``: how many non-legs each
     kept non-leg stands for (the probabilities then refer to the full data's frequencies).
+    ``progress``: the boosted trees count every tree of every fit (calibration folds, then
+    the model); the RBF-SVM is one step.
     """
     if choice.kind == "rbf_svm":
-        return RbfSvmLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
+        progress(0, 1, "the RBF-SVM (calibration folds, then the model)")
+        svm = RbfSvmLegClassifier(choice.features, FEATURE_NAMES).fit(features, labels, seed, folds, negative_weight)
+        progress(1, 1, "")
+        return svm
     shape = choice.trees
     trees = TreeEnsembleLegClassifier(
         choice.features, FEATURE_NAMES, trees=shape.trees, depth=shape.depth, leaves=shape.leaves
     )
-    return trees.fit(features, labels, seed, folds, negative_weight)
+    return trees.fit(features, labels, seed, folds, negative_weight, progress)
 
 
 def subsample_negatives(labels: NDArray[np.int64], max_ratio: float, rng: np.random.Generator) -> NDArray[np.int64]:
@@ -306,8 +313,11 @@ def train_leg_classifier(config: TrainingConfig, bags: LabelledBags) -> Training
     return fit_training_data(gather_training_data(config, bags), config)
 
 
-def fit_training_data(data: TrainingData, config: TrainingConfig) -> TrainingResult:
-    """Subsample the non-legs of ``data``, fit the learner of ``config`` and choose its threshold."""
+def fit_training_data(data: TrainingData, config: TrainingConfig, progress: Progress = no_progress) -> TrainingResult:
+    """Subsample the non-legs of ``data``, fit the learner of ``config`` and choose its threshold.
+
+    ``progress`` counts the fit (:func:`fit_classifier`): the model is the same without it.
+    """
     from attendant.evaluation.perception.scores import best_f1_threshold
 
     x, y, is_real, folds, counts = data.features, data.labels, data.is_real, data.folds, dict(data.counts)
@@ -320,7 +330,13 @@ def fit_training_data(data: TrainingData, config: TrainingConfig) -> TrainingRes
     counts["used_non_legs"] = int(y.shape[0] - y.sum())
     all_non_legs_total = counts["real_non_legs"] + counts.get("sim_non_legs", 0)
     clf = fit_classifier(
-        config.choice, x, y, config.seed, folds, max(all_non_legs_total / max(counts["used_non_legs"], 1), 1.0)
+        config.choice,
+        x,
+        y,
+        config.seed,
+        folds,
+        max(all_non_legs_total / max(counts["used_non_legs"], 1), 1.0),
+        progress,
     )
     chooser = is_real if is_real.any() and y[is_real].any() else np.ones(y.shape[0], dtype=bool)
     # Non-legs were subsampled: weight them back to their share in the data for the threshold.

@@ -14,6 +14,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from attendant.evaluation.perception.dataset import ClusterSet
 from attendant.evaluation.perception.scores import evaluate_clusters, scores_from_counts
 from attendant.evaluation.perception.sim_data import simulated_clusters
@@ -22,11 +24,11 @@ from attendant.evaluation.perception.training import (
     FoldScores,
     LabelledBags,
     TrainingConfig,
+    TrainingData,
     TrainingResult,
     assemble_training_data,
     data_root,
     fit_training_data,
-    gather_training_data,
 )
 from attendant.perception.classifier import classifier_kind
 from attendant.progress import Progress, no_progress
@@ -66,11 +68,18 @@ def training_bags(
 
 
 def model_metadata(
-    config: TrainingConfig, result: TrainingResult, positive: Sequence[str], negative: Sequence[str]
+    config: TrainingConfig,
+    result: TrainingResult,
+    positive: Sequence[str],
+    negative: Sequence[str],
+    sim_source: dict[str, Any] | None = None,
 ) -> dict[str, object]:
-    """What a trained model file records of its training: threshold, data counts, bag names, options."""
+    """What a trained model file records of its training: threshold, data counts, bag names, options.
+
+    ``sim_source``: where the simulated scans' scenarios came from (family, split, seeds), recorded as given.
+    """
     shape = config.choice.trees
-    return {
+    out: dict[str, object] = {
         "threshold": result.threshold,
         "counts": result.counts,
         "positive": [Path(p).name for p in positive],
@@ -80,17 +89,23 @@ def model_metadata(
         "unlabelled_as_negative": config.unlabelled_as_negative,
         "seed": config.seed,
     }
+    if sim_source is not None:
+        out["sim_source"] = sim_source
+    return out
 
 
-def training_summary(out: Path, result: TrainingResult) -> dict[str, Any]:
-    """JSON-ready summary of a model written to ``out``: kind, features, threshold and the data counts."""
-    return {
+def training_summary(out: Path, result: TrainingResult, sim_source: dict[str, Any] | None = None) -> dict[str, Any]:
+    """JSON-ready summary of a model written to ``out``: kind, features, threshold, the data counts (and ``source``)."""
+    summary = {
         "out": str(out),
         "kind": classifier_kind(result.classifier),
         "features": list(result.classifier.feature_names_),
         "threshold": result.threshold,
         **result.counts,
     }
+    if sim_source is not None:
+        summary["source"] = sim_source
+    return summary
 
 
 def lobo_bags(positive: Sequence[str] | None, negative: str | None) -> tuple[list[str], str]:
@@ -167,19 +182,51 @@ def leave_one_bag_out_steps(
     return out
 
 
-def train_leg_classifier_steps(
+def gather_training_data_steps(
     config: TrainingConfig, bags: LabelledBags, progress: Progress = no_progress
-) -> TrainingResult:
-    """:func:`~attendant.evaluation.perception.training.train_leg_classifier` in two steps told to ``progress``.
+) -> TrainingData:
+    """:func:`~attendant.evaluation.perception.training.gather_training_data`, source by source, told to ``progress``.
 
-    Step 1 reads and labels the bags and simulates the scans; step 2 fits the classifier (its
-    calibration folds, then the final model): the bulk of the time, about 100 s with the default
-    150 trees.
+    The same data: each positive bag, each negative bag, then the simulated scans (one step)
+    are read and labelled in that order. Then
+    :func:`~attendant.evaluation.perception.training.fit_training_data` fits them, counting
+    its trees: the bulk of the time, about 100 s with the default 150 trees.
     """
-    progress(0, 2, f"reading the bags and simulating {config.sim.scans} scans")
-    data = gather_training_data(config, bags)
-    learner = f"{config.choice.trees.trees} boosted trees" if config.choice.kind == "boosted_trees" else "the RBF-SVM"
-    progress(1, 2, f"fitting {learner} (calibration folds, then the model)")
-    result = fit_training_data(data, config)
-    progress(2, 2, "")
-    return result
+    lab = config.labelling
+    total = len(config.positive) + len(config.negative) + (1 if config.sim.scans > 0 else 0)
+    done = 0
+
+    def reading(part: BagPart) -> str:
+        return f"reading {Path(part.path).name}"
+
+    simulating = f"simulating {config.sim.scans} scans"
+    order = [reading(p) for p in (*config.positive, *config.negative)] + ([simulating] if config.sim.scans > 0 else [])
+    progress(0, total, order[0] if order else "")
+
+    def step() -> None:
+        nonlocal done
+        done += 1
+        progress(done, total, order[done] if done < total else "")
+
+    positive = []
+    for part in config.positive:
+        positive.append(bags.positive(part, lab))
+        step()
+    negative = []
+    for part in config.negative:
+        negative.append(bags.negative(part, lab))
+        step()
+    sim = None
+    if config.sim.scans > 0:
+        sim = simulated_clusters(config.sim, lab)
+        step()
+    return assemble_training_data(positive, negative, sim, config.unlabelled_as_negative)
+
+
+def fit_message(config: TrainingConfig, data: TrainingData) -> str:
+    """One line saying what the fit of ``data`` is about to do (to print before the tree count)."""
+    if config.choice.kind != "boosted_trees":
+        return "fitting the RBF-SVM (calibration folds, then the model) ..."
+    folds = len(np.unique(data.folds))
+    trees = config.choice.trees.trees
+    return f"fitting {trees} boosted trees {folds + 1} times ({folds} calibration folds, then the model) ..."

@@ -118,6 +118,7 @@ def run_benchmark(
     other_steps: int = 40,
     scenario_name: str = DEFAULT_SCENARIO,
     progress: Callable[[str], None] | None = None,
+    aware: bool = True,
 ) -> dict[str, Any]:
     """Time both simulators on the scenario; the figures as a JSON-ready dict.
 
@@ -126,7 +127,8 @@ def run_benchmark(
     load hits all; the faster map form is the headline (``irsim_step_*``, named by
     ``irsim_map_form``). The other IR-SIM forms get ``other_steps`` once each.
     ``*_ms_*``: wall time per step; ``*_cpu_ms_*``: this process's CPU time. BLAS runs on
-    one thread throughout (:func:`single_threaded`).
+    one thread throughout (:func:`single_threaded`). With ``aware``, our step is also timed
+    on :data:`AWARE_CROWD` (``sim_step_ms_*_8_aware``).
     """
     say = progress if progress is not None else (lambda _msg: None)
     scenario = bench_scenario(scenario_name)
@@ -166,14 +168,16 @@ def run_benchmark(
         for replay in replays.values():
             replay.close()
         sim = np.concatenate(sims, axis=1)
-        say(f"this simulator with 8 robot-aware people, {sim_steps} steps")
-        aware = time_sim_steps(aware_crowd_scenario(Path(tmp)), sim_steps, seed, cfg)
-        result["aware_scene"] = {
-            "scenario": "{}:{} seed {}".format(*AWARE_CROWD),
-            "people": 8,
-            "scanners": len(cfg.rig.scanners),
-            "what": "every person robot-aware (social force against the robot, each other and the walls)",
-        }
+        crowd = None
+        if aware:
+            say(f"this simulator with 8 robot-aware people, {sim_steps} steps")
+            crowd = time_sim_steps(aware_crowd_scenario(Path(tmp)), sim_steps, seed, cfg)
+            result["aware_scene"] = {
+                "scenario": "{}:{} seed {}".format(*AWARE_CROWD),
+                "people": 8,
+                "scanners": len(cfg.rig.scanners),
+                "what": "every person robot-aware (social force against the robot, each other and the walls)",
+            }
         result.update(
             {
                 "sim_step_ms_median": _ms(np.median(sim[0])),
@@ -181,10 +185,11 @@ def run_benchmark(
                 "sim_step_cpu_ms_median": _ms(np.median(sim[1])),
                 "sim_step_ms_median_per_repeat": [_ms(np.median(s[0])) for s in sims],
                 "sim_repeat_spread": _spread([float(np.median(s[0])) for s in sims]),
-                "sim_step_ms_median_8_aware": _ms(np.median(aware[0])),
-                "sim_step_ms_p95_8_aware": _ms(np.percentile(aware[0], 95)),
             }
         )
+        if crowd is not None:
+            result["sim_step_ms_median_8_aware"] = _ms(np.median(crowd[0]))
+            result["sim_step_ms_p95_8_aware"] = _ms(np.percentile(crowd[0], 95))
         if recording is None:
             result.update(
                 {
@@ -233,3 +238,46 @@ def run_benchmark(
             "steps_timed": other_steps,
         }
     return result
+
+
+HEADLINE = ("sim_step_ms_median", "irsim_step_ms_median", "speedup_vs_irsim")
+"""The figures :func:`run_benchmarks` gives over several scenarios (median, and the range)."""
+
+
+def run_benchmarks(
+    scenario_names: Sequence[str],
+    sim_steps: int,
+    irsim_steps: int,
+    seed: int,
+    repeats: int = 3,
+    other_steps: int = 40,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """:func:`run_benchmark` on each scenario; one scenario's figures as they are.
+
+    Several: ``per_scenario`` holds each one's figures (the robot-aware crowd timed once,
+    with the first: its keys are top level), and each :data:`HEADLINE` figure is the median
+    over the scenarios with its ``<key>_range`` ``[min, max]`` (None without IR-SIM).
+    """
+    if not scenario_names:
+        raise ValueError("no scenario to time")
+    if len(scenario_names) == 1:
+        return run_benchmark(sim_steps, irsim_steps, seed, repeats, other_steps, scenario_names[0], progress)
+    say = progress if progress is not None else (lambda _msg: None)
+    runs: list[dict[str, Any]] = []
+    for i, name in enumerate(scenario_names):
+        label = Path(name).stem
+
+        def tell(msg: str, label: str = label, i: int = i) -> None:
+            say(f"scenario {i + 1}/{len(scenario_names)} {label}: {msg}")
+
+        runs.append(run_benchmark(sim_steps, irsim_steps, seed, repeats, other_steps, name, tell, aware=i == 0))
+    out: dict[str, Any] = {"scenarios": len(runs)}
+    for key in HEADLINE:
+        values = [r[key] for r in runs if r.get(key) is not None]
+        out[key] = round(float(np.median(values)), 4) if values else None
+        out[f"{key}_range"] = [min(values), max(values)] if values else None
+    for key in ("aware_scene", "sim_step_ms_median_8_aware", "sim_step_ms_p95_8_aware"):
+        out[key] = runs[0].pop(key)
+    out["per_scenario"] = runs
+    return out

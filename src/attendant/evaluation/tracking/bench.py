@@ -1,7 +1,11 @@
 """Speed benchmarks of the tracker and of one UKF step (own filter and filterpy doing the same work).
 
-The scenes are synthetic: people walk straight lines through the scanner's field with
-noisy person detections (torso yaw modulo pi included), or as pairs of leg detections.
+The default scene is synthetic: people walk straight lines through the scanner's field with
+noisy person detections (torso yaw modulo pi included), or as pairs of leg detections. A
+scenario file can stand in for it (:func:`scenario_detections`): its people move as the
+simulator moves them (sitting, standing, groups, robot-aware), the robot following the
+target on ground truth, and their true poses become the same noisy detections in the
+robot's frame, tracked with the robot's true pose.
 The filter comparison sets filterpy's ``UnscentedKalmanFilter`` up with our state,
 process model, noise, sigma points and angle handling (:func:`filterpy_filter`), so
 that one step of each gives the same posterior; it times one filter against one filter
@@ -18,10 +22,13 @@ from typing import Any
 
 import numpy as np
 
+from attendant.sim import SimEnv
+from attendant.sim.gt_follower import FollowerConfig, GroundTruthFollower
 from attendant.tracking import ukf
 from attendant.tracking.motion import STATE_ANGLES, MotionConfig, process_noise, propagate
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
-from attendant.types import Detection, DetectionKind, wrap_angle
+from attendant.types import Detection, DetectionKind, FloatArray, Pose2D, wrap_angle
+from attendant.world.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -115,6 +122,63 @@ def bench_tracker(
         tracker.update(dets, t, None)
         times.append(clock() - start)
     return float(np.median(times[num_scans // 5 :]) * 1e3)
+
+
+ScenarioFrame = tuple[float, Pose2D, list[Detection]]
+"""One step of a scenario as the tracker gets it: stamp (s), the robot's true pose (map), detections (base frame)."""
+
+
+def scenario_detections(
+    scenario: Scenario, num_scans: int, legs: bool, seed: int, rng: np.random.Generator
+) -> list[ScenarioFrame]:
+    """``num_scans`` steps of ``scenario`` (episode ``seed``): every person as noisy detections in the robot's frame.
+
+    The simulator moves the people and the robot follows the target on ground truth; each
+    step's true torso poses (or legs, with ``legs``) become detections with the noise of the
+    synthetic scene (:func:`person_detections`, :func:`leg_detections`), seen from the robot.
+    """
+    env = SimEnv(scenario)
+    follower = GroundTruthFollower(scenario, FollowerConfig(robot=env.config.robot))
+    env.reset(seed)
+    truth = env.truth()
+    frames: list[ScenarioFrame] = []
+    for _ in range(num_scans):
+        _, truth = env.step(follower.command(truth))
+        to_base = truth.robot.inverse()
+        dets: list[Detection] = []
+        for person in truth.people:
+            if legs:
+                xy: FloatArray = to_base.transform_points(np.asarray(person.legs_xy_m, dtype=np.float64))
+                xy = xy + rng.normal(0.0, 0.02, size=xy.shape)
+                dets += [Detection(truth.stamp_s, "base", float(x), float(y), 0.8, DetectionKind.LEG) for x, y in xy]
+                continue
+            local = to_base.compose(person.pose)
+            yaw = wrap_angle(local.yaw_rad + rng.normal(0.0, 0.2)) % math.pi
+            dets.append(
+                Detection(
+                    truth.stamp_s,
+                    "base",
+                    local.x_m + rng.normal(0.0, 0.03),
+                    local.y_m + rng.normal(0.0, 0.03),
+                    0.9,
+                    DetectionKind.PERSON,
+                    yaw_rad=yaw,
+                    yaw_std_rad=0.2,
+                )
+            )
+        frames.append((truth.stamp_s, truth.robot, dets))
+    return frames
+
+
+def time_tracker_on(frames: Sequence[ScenarioFrame], clock: Callable[[], float]) -> FloatArray:
+    """Time (ms) of each :meth:`PeopleTracker.update` over ``frames`` but the first fifth (tracks being born)."""
+    tracker = PeopleTracker(TrackerConfig())
+    times = np.zeros(len(frames))
+    for k, (stamp_s, robot, dets) in enumerate(frames):
+        start = clock()
+        tracker.update(dets, stamp_s, robot)
+        times[k] = clock() - start
+    return times[len(frames) // 5 :] * 1e3
 
 
 BENCH_DT_S = 0.025
