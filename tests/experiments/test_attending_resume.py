@@ -147,3 +147,22 @@ def test_a_results_file_of_another_run_is_refused_and_kept(tmp_path: Path, capsy
         assert len(lines) == 1  # refused before any work: no warm-up, no trial
         assert lines[0].startswith(f"attendant: error: {results}: {message}") and "the file is kept" in lines[0]
         assert results.read_bytes() == before
+
+
+def test_the_demo_keeps_its_own_results_file_and_refuses_another(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo"
+    out.mkdir()
+    results = out / "results.jsonl"
+    header = {"command": "demo", "version": "0.1.0", "format": 1, "design": "x", "arguments": {"seed": 7}}
+    for written, message in (
+        ({**header, "command": "experiment attending"}, "results of `attendant experiment attending`"),
+        (header, "results of other arguments: "),
+    ):
+        results.write_text(json.dumps(written) + "\n")
+        before = results.read_bytes()
+        assert main(["demo", "--out", str(out), "--quiet"]) == 2
+        last = capsys.readouterr().err.strip().splitlines()[-1]
+        assert last.startswith(f"attendant: error: {results}: {message}") and "the file is kept" in last
+        assert results.read_bytes() == before

@@ -67,6 +67,14 @@ def _resume(args: argparse.Namespace) -> Resume:
     return Resume(args.out / RESULTS_NAME, "experiment attending", arguments)
 
 
+def _demo_resume(args: argparse.Namespace) -> Resume:
+    """The demo's results file, ``OUT/results.jsonl``: an interrupted demo run again continues where it stopped."""
+    from attendant.experiments.attending import Resume
+    from attendant.experiments.results_file import RESULTS_NAME
+
+    return Resume(args.out / RESULTS_NAME, "demo", {"seed": args.seed, "record": args.record})
+
+
 def _write(
     folder: Path, paths: list[Path], title: str, intro: str, summary: dict[str, Any], results: list[TrialResult]
 ) -> Path:
@@ -182,6 +190,7 @@ def _add_demo(parser: argparse.ArgumentParser) -> None:
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
     add_quiet(parser)
+    parser.epilog = EXPERIMENT_EPILOG + " To run every trial afresh, give another --out or delete OUT/results.jsonl."
 
 
 def _run_demo(args: argparse.Namespace) -> int:
@@ -197,7 +206,16 @@ def _run_demo(args: argparse.Namespace) -> int:
     record_dir = _recordings(args.out) if args.record else None
     with interrupts():
         with ProgressBar("trials", args.quiet) as bar:
-            run = run_design(paths, cfg, args.jobs, _trial_lines(bar), record_dir, steps=bar, note=bar.line)
+            run = run_design(
+                paths,
+                cfg,
+                args.jobs,
+                _trial_lines(bar),
+                record_dir,
+                resume=_demo_resume(args),
+                steps=bar,
+                note=bar.line,
+            )
         results = run.results
         summary = summarise(results, run.wall_s, args.jobs)
     summary.pop("scenarios")
@@ -262,7 +280,7 @@ def _run_bench(args: argparse.Namespace) -> int:
 COMMANDS = [
     Command(
         ("demo",),
-        "run the attendant on the built-in simulator in the paper's four scenarios; write a report",
+        "run the attendant on the built-in simulator in the paper's four scenarios; write a report; resumable",
         _add_demo,
         _run_demo,
     ),
