@@ -63,6 +63,7 @@ HELP_ONLY: dict[tuple[str, ...], str] = {
     ("experiment", "attending"): "120 trials take minutes; tests/experiments runs small designs",
     ("experiment", "recognition"): "simulates and caches episodes for minutes; tests/recognition and tests/evaluation",
     ("bench", "pipeline"): "a whole episode; tests/system times the pipeline",
+    ("bench", "safety"): "hundreds of trials take tens of minutes; tests/experiments/test_safety_bench.py runs two",
     ("bench", "ros2"): "two DDS processes for 10 s or a whole trial; tests/io/test_ros2_trial.py runs it",
     ("ros2", "sim"): "a DDS node in real time; tests/io/test_ros2_startup.py runs the pair as the docs write it",
     ("ros2", "run"): "a DDS node until Ctrl-C; tests/io/test_ros2_startup.py runs the pair as the docs write it",
