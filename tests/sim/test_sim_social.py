@@ -12,7 +12,7 @@ from attendant.sim.body import sample_params, torso_outline
 from attendant.sim.config import HumanConfig
 from attendant.sim.env import SimEnv
 from attendant.sim.humans import PersonModel, Surroundings, initial_state, step_person
-from attendant.sim.social import Neighbours, SocialConfig, social_velocity
+from attendant.sim.social import Neighbours, SocialConfig, arrival_fade, social_velocity
 from attendant.sim.tasks import plan_tasks
 from attendant.types import Pose2D, Twist2D
 from attendant.world.scenario import PersonSpec, Walk, load_scenario, resolve_scenario
@@ -136,3 +136,29 @@ def test_an_aware_target_steps_round_a_robot_parked_on_their_path_in_the_simulat
         closest[aware] = gap
     assert closest[False] < 0.45  # a robot-blind target walks into the robot
     assert closest[True] > 0.65  # a robot-aware one keeps its distance
+
+
+def test_an_aware_walker_steps_onto_the_end_of_their_walk_beside_a_robot_standing_by() -> None:
+    """The walk ends 0.95 m from a standing robot, just beyond the comfort distance: they get there."""
+    goal = 4.0
+    model = walker(goal, True, Pose2D(0.0, 0.0, 0.0))
+    around = Surroundings(robot_at(goal + 0.55, 0.78), None)  # 0.95 m from the end, ahead and to the left
+    ended = {}
+    for fade in (0.0, CFG.social.arrival_fade_m):
+        cfg = dataclasses.replace(CFG, social=dataclasses.replace(CFG.social, arrival_fade_m=fade))
+        s = initial_state(model, Pose2D(0.0, 0.0, 0.0))
+        for _ in range(int(10.0 / DT)):
+            s = step_person(model, s, cfg, DT, around)
+        ended[fade] = (math.hypot(s.x_m - goal, s.y_m), s.task)
+    stuck_gap, stuck_task = ended[0.0]
+    gap, task = ended[CFG.social.arrival_fade_m]
+    assert gap < 0.02 and task > 0  # with the push fading near the end: there, and the walk done
+    assert stuck_gap > 0.05 and stuck_task == 0  # the full push held them off the spot, the walk never done
+
+
+def test_the_push_fades_linearly_near_the_end_only() -> None:
+    cfg = SocialConfig(arrival_fade_m=0.6)
+    assert arrival_fade(0.0, cfg) == 0.0
+    assert arrival_fade(0.3, cfg) == pytest.approx(0.5)
+    assert arrival_fade(2.0, cfg) == 1.0
+    assert arrival_fade(0.1, SocialConfig(arrival_fade_m=0.0)) == 1.0

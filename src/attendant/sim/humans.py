@@ -27,7 +27,7 @@ import numpy as np
 from attendant.sim.body import PersonParams, sample_params, torso_outline
 from attendant.sim.config import HumanConfig
 from attendant.sim.gait import GaitParams, GaitState, rest_feet, step_gait
-from attendant.sim.social import Clearance, Neighbours, social_velocity
+from attendant.sim.social import Clearance, Neighbours, arrival_fade, social_velocity
 from attendant.sim.tasks import GoTo, Lower, Rise, Seated, Shuffle, Task, TurnTo, plan_tasks
 from attendant.types import FloatArray, HumanState, Pose2D, wrap_angle
 from attendant.world.furniture import Seat
@@ -306,7 +306,8 @@ def _step_goto(
         return _moved(s, wx, wy, s.yaw_rad, 0.0, dt, model, HumanState.WALKING, _next(s))
     heading = math.atan2(wy - s.y_m, wx - s.x_m)
     preferred = task.speeds[i]
-    if around is not None:
+    fade = arrival_fade(d, cfg.social) if i == last else 1.0
+    if around is not None and fade > 0.0:
         vx, vy = social_velocity(
             s.x_m,
             s.y_m,
@@ -318,6 +319,9 @@ def _step_goto(
             around.clearance,
             cfg.social,
         )
+        # near the end of the walk the push fades: they step onto their spot (arrival_fade)
+        vx = fade * vx + (1.0 - fade) * preferred * math.cos(heading)
+        vy = fade * vy + (1.0 - fade) * preferred * math.sin(heading)
         preferred = math.hypot(vx, vy)
         heading = math.atan2(vy, vx) if preferred > 1e-9 else heading
     err = wrap_angle(heading - s.yaw_rad)

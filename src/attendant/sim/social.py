@@ -49,7 +49,12 @@ class SocialConfig:
     anticipation horizon; ``view_m``: neighbours farther than this are ignored; the wall force's
     ``wall_strength_mps2`` ``A_w`` and ``wall_range_m`` ``B_w``; ``evasion``: the sideways share of the
     push of a neighbour in front (a walker facing a robot head-on steps aside, to their right,
-    instead of stopping where the push balances their drive).
+    instead of stopping where the push balances their drive); ``arrival_fade_m``: within this
+    distance of the end of their walk the push fades linearly to nothing (:func:`arrival_fade`):
+    a person stepping up to a seat, or to where they stop, does not keep off a robot standing
+    1 m away, and with the full push they stood for ever a few centimetres short of the spot,
+    where the push balanced their braking drive (a sixth of robot-aware walks to a free-standing
+    chair never ended in a sitting).
     """
 
     strength_mps2: float = 3.0
@@ -63,11 +68,18 @@ class SocialConfig:
     wall_strength_mps2: float = 2.0
     wall_range_m: float = 0.15
     evasion: float = 0.6
+    arrival_fade_m: float = 0.6
 
     def __post_init__(self) -> None:
         require_positive(self, "strength_mps2", "range_m", "relaxation_s", "view_m", "wall_range_m")
         require_non_negative(
-            self, "robot_comfort_m", "person_comfort_m", "lookahead_s", "wall_strength_mps2", "evasion"
+            self,
+            "robot_comfort_m",
+            "person_comfort_m",
+            "lookahead_s",
+            "wall_strength_mps2",
+            "evasion",
+            "arrival_fade_m",
         )
         if not 0.0 <= self.anisotropy <= 1.0:
             raise ValueError(f"anisotropy must be in [0, 1], got {self.anisotropy}")
@@ -82,6 +94,13 @@ class Neighbours:
     xy_m: FloatArray
     velocity_mps: FloatArray
     reach_m: FloatArray
+
+
+def arrival_fade(remaining_m: float, cfg: SocialConfig) -> float:
+    """The share (0-1) of the social push a walker ``remaining_m`` from the end of their walk still feels."""
+    if cfg.arrival_fade_m <= 0.0:
+        return 1.0
+    return min(1.0, max(0.0, remaining_m / cfg.arrival_fade_m))
 
 
 Clearance = Callable[[float, float], float]
