@@ -75,8 +75,30 @@ def test_a_walker_turning_back_gets_no_credit_and_the_target_is_held_at_the_hold
     held, cut = limit_closing_speed(
         Twist2D(1.2, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [turned], CFG, hold_ids=frozenset({1})
     )
-    # no credit for walking away, and the 1.0 m hold distance: stop 1.0 m short of where they are
-    assert cut and held.vx_mps == pytest.approx(math.sqrt(2 * 0.8 * (1.1 - 1.0)))
+    # no credit for walking away, the 1.0 m hold distance, and the turn may bring them at the
+    # robot at their whole speed while it brakes: stop 1.0 m short of where they could be
+    assert cut and held.vx_mps == pytest.approx(math.sqrt(1.2**2 + 2 * 0.8 * (1.1 - 1.0)) - 1.2)
+
+
+def test_a_person_walking_at_the_robot_leaves_it_less_speed_towards_them() -> None:
+    """Braking from v, the robot closes v^2 / (2 a) + h v / a: the person's approach h counts too."""
+    standing = _person(2.0, 0.0)
+    coming = dataclasses.replace(_person(2.0, 0.0, vx=-1.0), yaw_rad=math.pi)  # straight at the robot, 1 m/s
+    passing = dataclasses.replace(
+        _person(2.0, 0.0, vy=1.0), yaw_rad=math.pi / 2
+    )  # crossing: neither nearer nor farther
+    limits = {}
+    for name, person in (("standing", standing), ("coming", coming), ("passing", passing)):
+        out, _ = limit_closing_speed(Twist2D(1.5, 0.0, 0.0), Pose2D(0.0, 0.0, 0.0), [person], CFG)
+        limits[name] = out.vx_mps
+    room = 2.0 - CFG.min_separation_m
+    assert limits["standing"] == pytest.approx(math.sqrt(2 * 0.8 * room))
+    assert limits["passing"] == pytest.approx(limits["standing"])
+    assert limits["coming"] == pytest.approx(math.sqrt(1.0 + 2 * 0.8 * room) - 1.0)
+    assert limits["coming"] < 0.6 * limits["standing"]
+    # the robot's stop plus their approach meanwhile ends d_min short of them
+    v, a = limits["coming"], 0.8
+    assert v**2 / (2 * a) + 1.0 * v / a == pytest.approx(room)
 
 
 def test_turning_needs_a_walking_speed_and_finite_numbers() -> None:

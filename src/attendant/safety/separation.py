@@ -3,12 +3,14 @@
 For each tracked person at distance ``d`` (centre to centre) along the unit vector ``u``
 from the robot, the robot's speed towards them is limited to
 
-    v_max = sqrt(2 * a_robot * max(0, d - d_min + s_h^2 / (2 * a_human)))
+    v_max = sqrt(h^2 + 2 * a_robot * R) - h,   R = max(0, d - d_min + s_h^2 / (2 * a_human))
 
 where ``a_robot`` is the robot's braking deceleration, ``d_min`` the separation that must
-remain when both have stopped, and ``s_h`` the person's speed away from the robot (a
-walking person cannot stop instantly either; ``a_human`` is how hard they can; a track the
-tracker is only predicting, unseen, gets no such credit: it may have stopped). Any excess
+remain when both have stopped, ``s_h`` the person's speed away from the robot (a walking
+person cannot stop instantly either; ``a_human`` is how hard they can; a track the tracker is
+only predicting, unseen, gets no such credit: it may have stopped), and ``h`` their speed
+towards it (all of their speed while they turn: the lagging velocity does not tell where the
+turn takes them), which they keep up while the robot brakes. Any excess
 of the commanded velocity along ``u`` is removed; motion sideways or away is untouched.
 This is the separation rule of ISO/TS 15066 in its simplest form, applied every frame after
 the trajectory controller, so a planner that lags behind a person who stops short never
@@ -148,9 +150,12 @@ def limit_closing_speed(
 
     With ``d`` a person's distance, ``u`` the direction to them, ``w`` their speed away from
     the robot (their tracked velocity along ``u``; 0 for a coasting track or one that is
-    :func:`turning`) and ``a_r`` / ``a_h`` the robot's and a person's braking, the robot's speed
-    towards them is at most ``sqrt(2 a_r max(0, d - d_min + w^2 / (2 a_h)))``: it can always
-    stop ``d_min`` short of where they could stop. ``d_min`` is ``seated_separation_m`` for
+    :func:`turning`), ``h`` their speed towards it (the same velocity against ``u``; their whole
+    speed when they are turning, 0 for a coasting track), ``a_r`` / ``a_h`` the robot's and a
+    person's braking and ``R = max(0, d - d_min + w^2 / (2 a_h))``, the robot's speed towards
+    them is at most ``sqrt(h^2 + 2 a_r R) - h``: braking from it, the robot stops ``d_min`` short
+    of where they could stop even while they keep coming at it (ISO/TS 15066's separation with the
+    person's own approach in it). ``d_min`` is ``seated_separation_m`` for
     people in ``seated_ids``, ``hold_m`` for people in ``hold_ids`` who are not walking away,
     else ``min_separation_m``.
     """
@@ -171,12 +176,19 @@ def limit_closing_speed(
         measured = not person.coasting and math.isfinite(person.vx_mps + person.vy_mps)
         # ... nor for one who turns: their velocity still points where they no longer go
         credited = measured and not turning(person, cfg)
-        away = max(0.0, person.vx_mps * ux + person.vy_mps * uy) if credited else 0.0
+        along = person.vx_mps * ux + person.vy_mps * uy if measured else 0.0
+        away = max(0.0, along) if credited else 0.0
+        # how fast they may come at the robot while it brakes: their speed towards it, or, for one
+        # who turns, their whole speed (the turn may bring them straight at it; the lagging
+        # velocity does not say)
+        approach = (math.hypot(person.vx_mps, person.vy_mps) if not credited else max(0.0, -along)) if measured else 0.0
         d_min = cfg.seated_separation_m if person.track_id in seated_ids else cfg.min_separation_m
         if person.track_id in hold_ids and person.track_id not in seated_ids and away < cfg.walking_away_mps:
             d_min = max(d_min, cfg.hold_m)
-        room = d - d_min + away**2 / (2.0 * cfg.human_brake_mps2)
-        allowed = math.sqrt(2.0 * cfg.robot_brake_mps2 * max(0.0, room))
+        room = max(0.0, d - d_min + away**2 / (2.0 * cfg.human_brake_mps2))
+        # braking from v takes v / a_r, in which they close approach * v / a_r more:
+        # v^2 / (2 a_r) + approach v / a_r <= room
+        allowed = math.sqrt(approach**2 + 2.0 * cfg.robot_brake_mps2 * room) - approach
         if closing > allowed:
             vx -= (closing - allowed) * ux
             vy -= (closing - allowed) * uy
