@@ -9,7 +9,7 @@ import pytest
 
 from attendant.scenarios.checks import Draft, Invalid, Scene, check_draft, densify, seat_distance_m
 from attendant.scenarios.families import FAMILIES, SPLITS, ScenarioGenerationError, family, seeds
-from attendant.scenarios.generate import generate, provenance, scenario_files, write_scenario
+from attendant.scenarios.generate import GENERATOR_VERSION, generate, provenance, scenario_files, write_scenario
 from attendant.scenarios.rooms import hall_canvas
 from attendant.scenarios.scripts import chair, person, pose, sit, walk
 from attendant.world.scenario import Sit, StandUp, Walk, load_scenario
@@ -29,9 +29,18 @@ def test_generated_files_load_and_record_their_provenance(tmp_path, name):
         scenario = load_scenario(path)
         assert provenance(scenario.description) == (name, "train", seed)
         assert f"family: {name}, split: train, seed: {seed}" in path.read_text()
+        assert f"(generator version {GENERATOR_VERSION}; " in path.read_text().splitlines()[0]
         assert scenario.grid.resolution_m == 0.05
         assert scenario.target.script
     assert len(scenario_files(tmp_path)) == 3
+
+
+@pytest.mark.parametrize("name", list(FAMILIES))
+def test_validation_and_test_seeds_load_too(tmp_path, name):
+    for split in ("validation", "test"):
+        first = SPLITS[split].first
+        for seed in (first, first + 1):
+            assert load_scenario(write_scenario(generate(name, split, seed), tmp_path)).target.script
 
 
 @pytest.mark.parametrize("name", list(FAMILIES))

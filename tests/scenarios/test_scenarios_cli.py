@@ -13,7 +13,17 @@ def test_list_names_every_family_on_one_line(capsys):
     assert main(["scenarios", "list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     names = [line.split()[0] for line in lines[:-1]]
-    assert names == ["open_room", "turn_back", "stand_up", "crowd", "bench", "pass_by", "cramped", "hesitate"]
+    assert names == [
+        "open_room",
+        "turn_back",
+        "stand_up",
+        "crowd",
+        "bench",
+        "pass_by",
+        "cramped",
+        "hesitate",
+        "waiting_room",
+    ]
     assert "test 20000-20999" in lines[-1]
     assert main(["scenarios", "list", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -90,5 +100,10 @@ def test_bench_prints_times_per_family(capsys):
         "pass_by",
         "cramped",
         "hesitate",
+        "waiting_room",
     }
     assert all(r["generate_s"] > 0 and r["write_s"] > 0 for r in doc["families"].values())
+    assert isinstance(doc["pedestrian_data"], bool)
+    rows = doc["families"]
+    assert all(0 <= r["replayed"] <= r["replay_slots"] for r in rows.values())
+    assert rows["stand_up"]["replay_slots"] == 0  # only the families with walkers replay

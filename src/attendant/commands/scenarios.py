@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 from attendant.commands.common import Command, positive_int, seed
@@ -46,6 +49,23 @@ def _add_generate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="write into an existing non-empty folder")
 
 
+@contextlib.contextmanager
+def _one_line_warnings() -> Iterator[None]:
+    """Print the generator's warnings (real walking paths not available) as one ``attendant: warning:`` line each."""
+    from attendant.scenarios.replay import ReplayUnavailable
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ReplayUnavailable)
+        try:
+            yield
+        finally:
+            for w in caught:
+                if issubclass(w.category, ReplayUnavailable):
+                    print(f"attendant: warning: {w.message}", file=sys.stderr)
+                else:
+                    warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
 def _run_generate(args: argparse.Namespace) -> int:
     from attendant.scenarios.families import family, seeds
     from attendant.scenarios.generate import check_out_folder, generate, write_scenario
@@ -53,11 +73,17 @@ def _run_generate(args: argparse.Namespace) -> int:
     family(args.family)
     seed_range = seeds(args.split, args.seed, args.count)
     check_out_folder(args.out, args.force)
-    for s in seed_range:
-        write_scenario(generate(args.family, args.split, s), args.out)
+    slots = replayed = 0
+    with _one_line_warnings():
+        for s in seed_range:
+            gen = generate(args.family, args.split, s)
+            slots += gen.draft.replay_slots
+            replayed += len(gen.draft.replayed)
+            write_scenario(gen, args.out)
+    real = f"; {replayed} of {slots} walker(s) drawn to walk a real ETH/UCY path do" if slots else ""
     print(
         f"wrote {len(seed_range)} {args.family} scenario(s), {args.split} seeds "
-        f"{seed_range.start}-{seed_range.stop - 1}, to {args.out}",
+        f"{seed_range.start}-{seed_range.stop - 1}, to {args.out}{real}",
         file=sys.stderr,
     )
     return 0
@@ -90,7 +116,8 @@ def _run_bench(args: argparse.Namespace) -> int:
         from attendant.errors import AttendantError
 
         raise AttendantError(f"--count must be at most 10000 (the train split), got {args.count}")
-    result = run_generation_benchmark(args.count, write=not args.no_write)
+    with _one_line_warnings():
+        result = run_generation_benchmark(args.count, write=not args.no_write)
     print(json.dumps(result) if args.json else json.dumps(result, indent=2))
     return 0
 

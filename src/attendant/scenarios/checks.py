@@ -5,14 +5,14 @@ the reason for the first problem: a seat off the floor (on an obstacle, off the 
 another seat) or a wall seat with no wall behind it; a start on or next to an obstacle; a
 walk that passes closer than :data:`PATH_CLEARANCE_M` to a wall, an obstacle or a seat (a
 blocked path); a standing person closer than :data:`PASSING_M` to the target's path; a seat
-or the target's start that the robot cannot reach from its start (an unreachable seat).
+or the target's start that the robot cannot reach from its start (an unreachable seat); a
+doorway the robot cannot pass (:mod:`~attendant.scenarios.doors`).
 These are stricter than the loader's own limits (``docs/scenarios.md``), so that every
 draw that passes also loads.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from attendant.scenarios.doors import Door
 from attendant.scenarios.rooms import RESOLUTION_M, Canvas, box_contains
 from attendant.sim.clearance import point_segments_distance
 from attendant.types import FloatArray, Pose2D
@@ -45,6 +46,8 @@ RISE_SKIP_M = 0.4
 """Length (m) of a walk from a seat not checked against that seat (one stands up in front of it)."""
 SAMPLE_M = 0.05
 """Spacing of the points checked along a walk (m)."""
+DOOR_REACH_M = 0.45
+"""How far beyond each face of a doorway (m) the robot must be able to stand, in one connected space."""
 
 
 class Invalid(Exception):
@@ -57,7 +60,11 @@ class Draft:
 
     ``wall_seats`` names the seats that must have a wall right behind them; ``scene`` is the
     draw's own :class:`Scene` of the finished map and seats, if it made one (saves the checks
-    making it again).
+    making it again). ``doors`` are the map's doors (:mod:`~attendant.scenarios.doors`).
+    ``replay_slots`` counts the other people drawn to walk a real recorded path and
+    ``replayed`` names the paths they walk (``person2=eth:171@3.2s``: person, recording,
+    pedestrian, seconds into their track); fewer names than slots: the rest walk synthetic
+    paths (no recordings, or none fitted).
     """
 
     canvas: Canvas
@@ -69,6 +76,9 @@ class Draft:
     summary: str
     wall_seats: tuple[str, ...] = ()
     scene: Scene | None = None
+    doors: tuple[Door, ...] = ()
+    replay_slots: int = 0
+    replayed: tuple[str, ...] = ()
 
 
 def seat_mask(seat: Seat, shape: tuple[int, int], shrink_m: float = 0.0) -> NDArray[np.bool_]:
@@ -153,15 +163,26 @@ class Scene:
         return bool((self.clearance_m(xy_m) >= PATH_CLEARANCE_M).all())
 
 
-def densify(points_xy_m: list[tuple[float, float]], step_m: float = SAMPLE_M) -> FloatArray:
-    """Points ``(N, 2)`` along the polyline ``points_xy_m`` (m), at most ``step_m`` apart, ends included."""
+def densify(points_xy_m: Sequence[tuple[float, float]] | FloatArray, step_m: float = SAMPLE_M) -> FloatArray:
+    """Points ``(N, 2)`` along the polyline ``points_xy_m`` (m), at most ``step_m`` apart, ends included.
+
+    Segment ``a -> b`` of length ``L`` gives ``n = max(1, ceil(L / step_m))`` points
+    ``a + u (b - a)`` for ``u = 1/n, 2/n, ..., 1`` (as ``numpy.linspace`` spaces them).
+    """
     pts = np.asarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
-    out = [pts[:1]]
-    for a, b in itertools.pairwise(pts):
-        n = max(1, math.ceil(float(np.hypot(*(b - a))) / step_m))
-        u = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        out.append(a + u * (b - a))
-    return np.concatenate(out)
+    if pts.shape[0] < 2:
+        return pts[:1].copy()
+    if pts.shape[0] == 2:  # one segment, the commonest: cheaper without the bookkeeping
+        d = pts[1] - pts[0]
+        u1 = np.linspace(0.0, 1.0, max(1, math.ceil(float(np.hypot(d[0], d[1])) / step_m)) + 1)[1:, None]
+        return np.concatenate([pts[:1], pts[0] + u1 * d])
+    seg = pts[1:] - pts[:-1]
+    n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step_m)).astype(np.int64)
+    which = np.repeat(np.arange(seg.shape[0]), n)
+    k = np.arange(which.shape[0]) - np.repeat(np.cumsum(n) - n, n) + 1
+    u = k * (1.0 / n[which])
+    u[k == n[which]] = 1.0
+    return np.concatenate([pts[:1], pts[:-1][which] + u[:, None] * seg[which]])
 
 
 @dataclass(frozen=True)
@@ -284,3 +305,14 @@ def check_draft(draft: Draft, scene: Scene | None = None) -> None:
     home = scene.robot_region(robot_xy)[0]
     if home == 0 or (regions != home).any():
         raise Invalid("the robot cannot reach the target's seat or path from its start")
+    _check_doors(scene, draft.doors)
+
+
+def _check_doors(scene: Scene, doors: Sequence[Door]) -> None:
+    """Refuse a doorway whose two sides are not one connected space of the robot (blocked or too narrow)."""
+    for door in doors:
+        if not door.open:
+            continue
+        sides = scene.robot_region(np.array(door.sides(DOOR_REACH_M)))
+        if sides[0] == 0 or sides[0] != sides[1]:
+            raise Invalid(f"the doorway at ({door.x_m:.1f}, {door.y_m:.1f}) does not let the robot through")

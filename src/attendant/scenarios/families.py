@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.errors import AttendantError
-from attendant.scenarios import draws, hesitate
+from attendant.scenarios import crowd, draws, hesitate, waiting_room
 from attendant.scenarios.checks import Draft
 
 
@@ -68,7 +68,7 @@ FAMILIES: dict[str, Family] = {
     for f in (
         Family(
             "open_room",
-            "free-standing chairs in an open room up to 15 m x 15 m with clutter; any approach side",
+            "free-standing chairs or a row in a room up to 15 m x 15 m with clutter, or through a doorway; any approach side",
             draws.open_room,
         ),
         Family(
@@ -81,8 +81,8 @@ FAMILIES: dict[str, Family] = {
         ),
         Family(
             "crowd",
-            "corridor or hall with 3-8 others walking the other way or across, groups of 2-3 standing",
-            draws.crowd,
+            "corridor or hall with 3-8 others walking the other way or across (some on real ETH/UCY paths), groups of 2-3",
+            crowd.crowd,
         ),
         Family(
             "bench",
@@ -101,6 +101,11 @@ FAMILIES: dict[str, Family] = {
             "hesitate",
             "a hall with 2-4 seats: the target stops, slows and turns at seats, then sits (after a stop, rising again) or leaves",
             hesitate.hesitate,
+        ),
+        Family(
+            "waiting_room",
+            "rows of 3-6 chairs behind a doorway, some taken; the target walks in and sits on a free chair",
+            waiting_room.waiting_room,
         ),
     )
 }

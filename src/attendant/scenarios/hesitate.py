@@ -31,7 +31,7 @@ from attendant.scenarios.checks import (
     polyline_distance_m,
     seat_mask,
 )
-from attendant.scenarios.draws import _approach_from, _draft, _facing_first, _hall_route, _hall_starts, _u
+from attendant.scenarios.placing import approach_from, facing_first, hall_route, hall_starts, make_draft, uniform
 from attendant.scenarios.rooms import Canvas, Hall, hall_canvas, scatter_clutter
 from attendant.scenarios.scripts import bench, chair, person, point, pose, sit, stand, walk
 from attendant.types import Pose2D
@@ -58,9 +58,11 @@ def _seats(rng: np.random.Generator, canvas: Canvas, hall: Hall) -> tuple[list[S
         on_wall = rng.uniform() < 0.6
         if on_wall:
             x, y, yaw = hall.wall_spot(rng, 0.45, 1.3)
-            seat = chair(seat_id, x, y, yaw) if rng.uniform() < 0.6 else bench(seat_id, x, y, yaw, _u(rng, 1.2, 2.0))
+            seat = (
+                chair(seat_id, x, y, yaw) if rng.uniform() < 0.6 else bench(seat_id, x, y, yaw, uniform(rng, 1.2, 2.0))
+            )
         else:
-            seat = chair(seat_id, *hall.uniform(rng, 1.6), _u(rng, -math.pi, math.pi))
+            seat = chair(seat_id, *hall.uniform(rng, 1.6), uniform(rng, -math.pi, math.pi))
         ahead = 0.05 if on_wall else 0.0  # a wall seat's back stays where it is, against the wall
         grown = Seat(
             seat_id,
@@ -114,58 +116,62 @@ def _beat(
     seat = seats[int(rng.integers(len(seats)))]
     if kind == "stop":
         goal = _spot(scene, lambda: _away_point(rng, hall, seats, 1.5), "away from the seats")
-        return [walk(_hall_route(scene, hall, rng, here, goal)), stand(_u(rng, 1.0, 4.0))], goal
+        return [walk(hall_route(scene, hall, rng, here, goal)), stand(uniform(rng, 1.0, 4.0))], goal
     if kind == "stop_at_seat":
         if rng.uniform() < 0.5:
             spot = _spot(
-                scene, lambda: _in_front(seat, _u(rng, 0.5, 1.1), _u(rng, -0.5, 0.5) * seat.width_m), "at a seat"
+                scene,
+                lambda: _in_front(seat, uniform(rng, 0.5, 1.1), uniform(rng, -0.5, 0.5) * seat.width_m),
+                "at a seat",
             )
         else:
             side = 1 if rng.uniform() < 0.5 else -1
             spot = _spot(
                 scene,
-                lambda: _in_front(seat, _u(rng, 0.05, 0.4), side * (seat.width_m / 2 + _u(rng, 0.45, 0.8))),
+                lambda: _in_front(seat, uniform(rng, 0.05, 0.4), side * (seat.width_m / 2 + uniform(rng, 0.45, 0.8))),
                 "beside a seat",
             )
-        return [walk(_hall_route(scene, hall, rng, here, spot)), stand(_u(rng, 1.5, 5.0))], spot
+        return [walk(hall_route(scene, hall, rng, here, spot)), stand(uniform(rng, 1.5, 5.0))], spot
     if kind == "turn_at":
-        turn = _spot(scene, lambda: _in_front(seat, _u(rng, 0.5, 0.9), _u(rng, -0.3, 0.3) * seat.width_m), "to turn at")
+        turn = _spot(
+            scene, lambda: _in_front(seat, uniform(rng, 0.5, 0.9), uniform(rng, -0.3, 0.3) * seat.width_m), "to turn at"
+        )
         inbound = math.atan2(turn[1] - here[1], turn[0] - here[0])
         for _ in range(20):
             goal = _spot(scene, lambda: _away_point(rng, hall, seats, 1.2), "away from the seats")
             outbound = math.atan2(goal[1] - turn[1], goal[0] - turn[0])
             if abs(math.remainder(outbound - inbound, 2 * math.pi)) >= math.radians(100):
-                path = _hall_route(scene, hall, rng, here, turn) + _hall_route(scene, hall, rng, turn, goal)
+                path = hall_route(scene, hall, rng, here, turn) + hall_route(scene, hall, rng, turn, goal)
                 return [walk(path)], goal
         raise Invalid(f"no way to turn away at {seat.seat_id}")
     for _ in range(5):
-        along = _u(rng, 0.4, 0.9)
-        a = _in_front(seat, along, -(seat.width_m / 2 + _u(rng, 0.6, 1.2)))
-        b = _in_front(seat, along, seat.width_m / 2 + _u(rng, 0.6, 1.2))
+        along = uniform(rng, 0.4, 0.9)
+        a = _in_front(seat, along, -(seat.width_m / 2 + uniform(rng, 0.6, 1.2)))
+        b = _in_front(seat, along, seat.width_m / 2 + uniform(rng, 0.6, 1.2))
         if rng.uniform() < 0.5:
             a, b = b, a
         if scene.walkable(densify([a, b])):
             break
     else:
         raise Invalid(f"no clear slow pass in front of {seat.seat_id}")
-    return [walk(_hall_route(scene, hall, rng, here, a)), walk([b], _u(rng, 0.3, 0.6))], b
+    return [walk(hall_route(scene, hall, rng, here, a)), walk([b], uniform(rng, 0.3, 0.6))], b
 
 
 def hesitate(rng: np.random.Generator) -> Draft:
     """A target who stops, slows and turns at seats, then sits (perhaps after a stop, perhaps rising again) or leaves."""
-    canvas, hall = hall_canvas(_u(rng, 8.0, 14.0), _u(rng, 6.0, 12.0))
+    canvas, hall = hall_canvas(uniform(rng, 8.0, 14.0), uniform(rng, 6.0, 12.0))
     scatter_clutter(canvas, hall, rng, int(rng.integers(0, 3)))
     seats, walls = _seats(rng, canvas, hall)
     scene = Scene(canvas, seats, walls)
     others: list[PersonSpec] = []
     for k, s in enumerate(seats[: int(rng.integers(0, 3))]):
         side = 1 if rng.uniform() < 0.5 else -1
-        spot = _in_front(s, _u(rng, 0.0, 0.6), side * (s.width_m / 2 + _u(rng, 0.7, 1.1)))
+        spot = _in_front(s, uniform(rng, 0.0, 0.6), side * (s.width_m / 2 + uniform(rng, 0.7, 1.1)))
         if scene.clearance_m(np.array([spot]))[0] < 0.35:
             continue  # no room beside this seat
-        others.append(person(f"bystander{k + 1}", pose(*spot, _u(rng, -math.pi, math.pi)), [stand()]))
+        others.append(person(f"bystander{k + 1}", pose(*spot, uniform(rng, -math.pi, math.pi)), [stand()]))
     centre = ((hall.x0_m + hall.x1_m) / 2.0, (hall.y0_m + hall.y1_m) / 2.0)
-    robot, start = _hall_starts(scene, hall, rng, centre)
+    robot, start = hall_starts(scene, hall, rng, centre)
     here = (start.x_m, start.y_m)
     script: list[Action] = []
     beats = [BEATS[int(rng.integers(len(BEATS)))] for _ in range(int(rng.integers(1, 3)))]
@@ -177,27 +183,27 @@ def hesitate(rng: np.random.Generator) -> Draft:
         seat = seats[int(rng.integers(len(seats)))]
         limit = max(0.0, seat.width_m / 2 - 0.2)
         offset = float(rng.choice([-limit, 0.0, limit]))
-        pre = _approach_from(scene, seat, rng, 150.0, offset)
-        script.append(walk(_hall_route(scene, hall, rng, here, pre)))
+        pre = approach_from(scene, seat, rng, 150.0, offset)
+        script.append(walk(hall_route(scene, hall, rng, here, pre)))
         stop_first = rng.uniform() < 0.5
         if stop_first:
-            script.append(stand(_u(rng, 1.0, 3.0)))
+            script.append(stand(uniform(rng, 1.0, 3.0)))
         rises = rng.uniform() < 0.4
-        script.append(sit(seat.seat_id, offset, _u(rng, 3.0, 10.0) if rises else math.inf))
+        script.append(sit(seat.seat_id, offset, uniform(rng, 3.0, 10.0) if rises else math.inf))
         ending = f"sits on {seat.seat_id}{' after a stop' if stop_first else ''}"
         if rises:
             step = seat.sitting_pose(offset).compose(Pose2D(0.8, 0.0, 0.0))  # first step off the seat
             off = point((step.x_m, step.y_m))
             goal = _spot(scene, lambda: _away_point(rng, hall, seats, 1.5), "away from the seats")
-            script += [StandUp(), walk([off, *_hall_route(scene, hall, rng, off, goal)]), stand()]
+            script += [StandUp(), walk([off, *hall_route(scene, hall, rng, off, goal)]), stand()]
             ending += ", stands up and walks off"
     else:
         goal = _spot(scene, lambda: _away_point(rng, hall, seats, 1.5), "away from the seats")
-        script += [walk(_hall_route(scene, hall, rng, here, goal)), stand()]
+        script += [walk(hall_route(scene, hall, rng, here, goal)), stand()]
     first = script[0]
     if not isinstance(first, Walk):
         raise Invalid("the target's script does not start with a walk")
-    robot, start = _facing_first(start, list(first.waypoints_xy_m))
+    robot, start = facing_first(start, list(first.waypoints_xy_m))
     target = person("target", start, script)
     path = path_points(target, {s.seat_id: s for s in seats})
     others = [p for p in others if polyline_distance_m(path, (p.start.x_m, p.start.y_m)) >= PASSING_M + 0.05]
@@ -205,4 +211,4 @@ def hesitate(rng: np.random.Generator) -> Draft:
         f"{hall.x1_m - hall.x0_m:.1f} m x {hall.y1_m - hall.y0_m:.1f} m hall, {len(seats)} seats, "
         f"{len(others)} bystander(s); the target: {', '.join(b.replace('_', ' ') for b in beats)}; then {ending}"
     )
-    return _draft(canvas, seats, robot, target, others, summary, tuple(walls), scene)
+    return make_draft(canvas, seats, robot, target, others, summary, tuple(walls), scene)

@@ -1,4 +1,4 @@
-"""Maps for generated scenarios: corridors with L-turns and T-junctions, halls, clutter, niches.
+"""Maps for generated scenarios: corridors with L-turns and T-junctions, halls, clutter, niches (doors: :mod:`~attendant.scenarios.doors`).
 
 Everything is drawn on a :class:`Canvas`, a boolean occupancy image at
 :data:`RESOLUTION_M` per cell (``True`` occupied), indexed ``[iy, ix]`` with ``iy`` growing
@@ -11,6 +11,7 @@ and a lateral offset (m, + to the left of the direction of travel).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -273,12 +274,24 @@ CLUTTER = ("table", "pillar", "plant", "bin")
 """Kinds of obstacle scattered in halls."""
 
 
-def scatter_clutter(canvas: Canvas, hall: Hall, rng: np.random.Generator, count: int) -> list[str]:
-    """Put ``count`` obstacles (tables, pillars, plants, bins) at random in ``hall``; their kinds."""
+def scatter_clutter(
+    canvas: Canvas,
+    hall: Hall,
+    rng: np.random.Generator,
+    count: int,
+    keep_clear: Sequence[tuple[float, float, float]] = (),
+) -> list[str]:
+    """Put up to ``count`` obstacles (tables, pillars, plants, bins) at random in ``hall``; the kinds put.
+
+    An obstacle whose centre falls in one of the discs ``keep_clear`` ``(x, y, r)`` (m; in
+    front of a doorway, say) is left out.
+    """
     kinds = []
     for _ in range(count):
         kind = CLUTTER[int(rng.integers(len(CLUTTER)))]
         x, y = hall.uniform(rng, 0.3)
+        if any(math.dist((x, y), (kx, ky)) < r for kx, ky, r in keep_clear):
+            continue
         if kind == "table":
             canvas.block_box(
                 x, y, float(rng.uniform(0.8, 1.6)), float(rng.uniform(0.6, 0.9)), float(rng.uniform(0, np.pi))

@@ -1,4 +1,4 @@
-"""People's scripts for generated scenarios: walks, sittings, stops, groups, routes, episode lengths.
+"""People's scripts and seats for generated scenarios: walks, sittings, stops, groups, rows, routes, episode lengths.
 
 Every function returns the loader's own types (:class:`~attendant.world.scenario.Walk`,
 :class:`~attendant.world.scenario.Sit`, ...), with positions rounded to millimetres and
@@ -50,6 +50,25 @@ def chair(seat_id: str, x_m: float, y_m: float, yaw_rad: float) -> Seat:
 def bench(seat_id: str, x_m: float, y_m: float, yaw_rad: float, width_m: float) -> Seat:
     """A bench ``width_m`` wide (rounded to cm) with the loader's defaults (0.45 m deep, no backrest)."""
     return Seat(seat_id, SeatKind.BENCH, pose(x_m, y_m, yaw_rad), round(width_m, 2), 0.45, 0.45, 0.0)
+
+
+ROW_PITCH_M = (0.52, 0.6)
+"""Range of the distance between neighbouring chairs of a row, centre to centre (m): 7-15 cm apart."""
+
+
+def chair_row(prefix: str, x_m: float, y_m: float, yaw_rad: float, count: int, pitch_m: float) -> list[Seat]:
+    """``count`` chairs side by side facing ``yaw_rad``, centred on ``(x_m, y_m)``, ``pitch_m`` apart (m).
+
+    The chairs are ``<prefix>1`` to ``<prefix><count>``, numbered from the right end as seen
+    sitting in the row to its left end; each is an ordinary chair (:func:`chair`).
+    """
+    yaw = pose(0.0, 0.0, yaw_rad).yaw_rad  # the row's facing as the file keeps it, so the chairs line up
+    left = (-math.sin(yaw), math.cos(yaw))
+    out = []
+    for k in range(count):
+        along = (k - (count - 1) / 2.0) * pitch_m
+        out.append(chair(f"{prefix}{k + 1}", x_m + along * left[0], y_m + along * left[1], yaw))
+    return out
 
 
 def sit(seat_id: str, offset_across_m: float = 0.0, duration_s: float = math.inf) -> Sit:
