@@ -92,3 +92,45 @@ def test_the_command_refuses_what_the_hard_benchmark_does_not_do(capsys) -> None
     with pytest.raises(SystemExit) as exc:
         main(["experiment", "recognition", "--benchmark", "hard", "--test-count", "0"])
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--family", "nowhere"], "unknown scenario family 'nowhere' (known: open_room"),
+        (["--family", "bench:test"], "--family bench:test: the benchmark reads every split of a family itself"),
+        (["--family", "bench", "--heldout", "bench"], "both trained on and held out: bench"),
+        (["--heldout", "crowd"], "both trained on and held out: crowd"),  # crowd is trained on by default
+    ],
+)
+def test_the_families_of_the_hard_benchmark_are_checked_before_any_work(
+    extra: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from attendant.cli import main
+
+    assert main(["experiment", "recognition", "--benchmark", "hard", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_families_belong_to_the_hard_benchmark_only(capsys: pytest.CaptureFixture[str]) -> None:
+    from attendant.cli import main
+
+    assert main(["experiment", "recognition", "--family", "bench"]) == 2
+    assert "--family and --heldout choose the families of --benchmark hard" in capsys.readouterr().err
+
+
+def test_the_chosen_families_reach_the_benchmark(monkeypatch: pytest.MonkeyPatch) -> None:
+    from attendant.cli import main
+
+    seen: list[HardBenchmarkConfig] = []
+
+    def fake(cfg: HardBenchmarkConfig, **_: object) -> dict:
+        seen.append(cfg)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(recognition_hard, "run_hard_benchmark", fake)
+    with pytest.raises(SystemExit):
+        main(["experiment", "recognition", "--benchmark", "hard", "--family", "bench", "--family", "stand_up",
+              "--heldout", "waiting_room"])  # fmt: skip
+    assert seen[0].families == ("bench", "stand_up") and seen[0].heldout == ("waiting_room",)

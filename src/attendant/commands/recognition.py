@@ -52,6 +52,18 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
             default=default,
             help=f"hard benchmark: scenarios per family in the {split} split (default {default})",
         )
+    parser.add_argument(
+        "--family",
+        action="append",
+        metavar="NAME",
+        help="hard benchmark: a family to train, tune and test on (repeatable; default: every family but the held-out)",
+    )
+    parser.add_argument(
+        "--heldout",
+        action="append",
+        metavar="NAME",
+        help="hard benchmark: a family kept out of training and tuning, tested once (repeatable; default open_room)",
+    )
     parser.add_argument("--no-pyhcrf", action="store_true", help="hard benchmark: leave out the (slow) pyhcrf peer")
     parser.add_argument(
         "--save-trees", type=Path, default=None, help="hard benchmark: write the boosted-trees baseline to this .npz"
@@ -75,6 +87,8 @@ def _run(args: argparse.Namespace) -> int:
     features = FeatureConfig(orientation=OrientationKind(args.orientation))
     if args.benchmark == "hard":
         return _run_hard(args, window, features)
+    if args.family or args.heldout:
+        raise AttendantError("--family and --heldout choose the families of --benchmark hard")
     cfg = RecognitionExperimentConfig(
         seed=args.seed,
         source=FeatureSource(args.features),
@@ -98,7 +112,10 @@ def _run_hard(args: argparse.Namespace, window: WindowConfig, features: FeatureC
 
     if args.features != "pipeline" or args.sweep:
         raise AttendantError("--benchmark hard runs on pipeline features and has no --sweep")
+    families, heldout = _hard_families(args)
     cfg = HardBenchmarkConfig(
+        families=families,
+        heldout=heldout,
         train_count=args.train_count,
         validation_count=args.validation_count,
         test_count=args.test_count,
@@ -114,6 +131,32 @@ def _run_hard(args: argparse.Namespace, window: WindowConfig, features: FeatureC
     except OSError as exc:
         raise AttendantError(f"cannot write the model: {exc}") from None
     return _emit(result, hard_markdown(result), args)
+
+
+def _hard_families(args: argparse.Namespace) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The families of ``--family`` and ``--heldout`` (their defaults when not given), checked."""
+    from attendant.experiments.recognition_hard_config import HELDOUT_FAMILIES, TRAIN_FAMILIES
+    from attendant.scenarios.families import family
+
+    chosen: list[tuple[str, ...]] = []
+    for option, given, default in (
+        ("--family", args.family, TRAIN_FAMILIES),
+        ("--heldout", args.heldout, HELDOUT_FAMILIES),
+    ):
+        names = tuple(dict.fromkeys(given)) if given else default
+        for name in names:
+            if ":" in name:
+                raise AttendantError(
+                    f"{option} {name}: the benchmark reads every split of a family itself (train and validation to "
+                    "train and tune, test once); give the family's name alone"
+                )
+            family(name)
+        chosen.append(names)
+    families, heldout = chosen
+    both = sorted(set(families) & set(heldout))
+    if both:
+        raise AttendantError(f"a family cannot be both trained on and held out: {', '.join(both)}")
+    return families, heldout
 
 
 def _progress(message: str) -> None:
