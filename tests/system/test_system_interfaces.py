@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import pytest
 
 from attendant.behaviour.actions import ActionKind, AttendMemory, Decision, Scene
 from attendant.navigation.collision import PredictedPerson
@@ -14,6 +15,7 @@ from attendant.navigation.controller import ControlOutput
 from attendant.navigation.errors import NoPathFound
 from attendant.navigation.trajectory import Trajectory
 from attendant.safety.layer import Guarded, SafetyScene
+from attendant.system.build import build_attendant
 from attendant.system.config import AttendantConfig
 from attendant.system.interfaces import (
     Behaviour,
@@ -30,6 +32,7 @@ from attendant.system.interfaces import (
 from attendant.system.pipeline import Attendant
 from attendant.system.report import CycleReport
 from attendant.system.seats import navigation_grid
+from attendant.system.stages import StateMachineRecogniser
 from attendant.types import (
     Detection,
     FloatArray,
@@ -41,6 +44,7 @@ from attendant.types import (
     Track,
     Twist2D,
 )
+from attendant.world.furniture import Seat, SeatKind
 from attendant.world.grid import OccupancyGrid
 
 DT_S = 0.025  # the rig's 40 Hz
@@ -262,3 +266,59 @@ def test_a_frame_without_scans_is_a_stop_before_any_stage() -> None:
     assert report.cmd == Twist2D(0.0, 0.0, 0.0) and report.stopped_by == "no scan"
     assert not (s.detected or s.planned or s.controlled or s.filtered or s.watched)
     assert set(report.stage_s) == {"health"}
+
+
+class SpyWindowModel:
+    """A window model stand-in: a fixed ``P(sit)`` for every window, and every window it was asked about kept."""
+
+    classes_ = np.array(["pass_by", "sit"])
+    feature_names_ = ("speed_mps", "seat_distance_m", "seat_angle_rad", "stopped_s")
+
+    def __init__(self, p_sit: float) -> None:
+        self.p_sit = p_sit
+        self.windows: list[FloatArray] = []
+
+    def predict_proba(self, x: FloatArray) -> FloatArray:
+        self.windows.append(np.array(x))
+        return np.tile([1.0 - self.p_sit, self.p_sit], (x.shape[0], 1))
+
+
+SEAT = Seat("chair1", SeatKind.CHAIR, Pose2D(5.0, 3.9, -math.pi / 2))
+
+
+def _walk_past(att: Attendant) -> list[HumanState]:
+    """The target walks along y = 3 at 0.8 m/s past the chair (0.675 m from its front-centre), at 10 Hz."""
+    states = []
+    for i in range(80):
+        t = 0.1 * i
+        track = Track(7, t, "map", 2.0 + 0.8 * t, 3.0, 0.8, 0.0, 0.0, np.eye(5))
+        states.append(att.recogniser.recognise(t, track, LockState.LOCKED))
+    return states
+
+
+def test_the_built_attendant_recognises_with_the_window_model_it_is_given() -> None:
+    outcomes = {}
+    for p_sit in (1.0, 0.0):
+        spy = SpyWindowModel(p_sit)
+        att = build_attendant(_room(), [SEAT], AttendantConfig(), initial_pose=ROBOT, model=spy)
+        assert isinstance(att.recogniser, StateMachineRecogniser)
+        assert att.recogniser.state_machine.recognizer.model is spy
+        outcomes[p_sit] = _walk_past(att)
+        assert len(spy.windows) >= 30 and all(w.shape == (1, 5, 4) for w in spy.windows)
+        assert np.all(spy.windows[-1][0, :, 3] >= 0.0)  # its own columns: stopped_s last
+    assert HumanState.SITTING in outcomes[1.0]  # the model said sit, near the seat
+    assert HumanState.SITTING not in outcomes[0.0] and outcomes[0.0][-1] is HumanState.WALKING
+
+
+def test_the_model_may_be_given_under_its_old_name_but_not_twice_and_must_fit() -> None:
+    spy = SpyWindowModel(0.5)
+    att = build_attendant(_room(), [SEAT], AttendantConfig(), initial_pose=ROBOT, hcrf=spy)
+    assert isinstance(att.recogniser, StateMachineRecogniser) and att.recogniser.state_machine.recognizer.model is spy
+    with pytest.raises(ValueError, match="not both"):
+        build_attendant(_room(), [SEAT], AttendantConfig(), initial_pose=ROBOT, model=spy, hcrf=spy)
+    blind = SpyWindowModel(0.5)
+    blind.classes_ = np.array(["pass_by", "stand"])
+    with pytest.raises(ValueError, match="must know the class 'sit'"):
+        build_attendant(_room(), [SEAT], AttendantConfig(), initial_pose=ROBOT, model=blind)
+    follow_only = build_attendant(_room(), [SEAT], AttendantConfig(adaptive=False), initial_pose=ROBOT, model=blind)
+    assert not isinstance(follow_only.recogniser, StateMachineRecogniser)  # not adaptive: no model is used

@@ -28,6 +28,31 @@ if TYPE_CHECKING:
     from attendant.experiments.trial import TrialResult
 
 
+RECOGNISER_NAMES = ("hcrf", "hcrf-hard", "trees")
+"""The names ``--recogniser`` takes (``attendant.recognition.recognisers.RECOGNISERS``; kept here so that
+parsing the command line does not import the models' code)."""
+
+
+def _add_recogniser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--recogniser",
+        default="hcrf",
+        metavar="|".join(RECOGNISER_NAMES),
+        help="the adaptive attendant's window model, with the state-machine thresholds chosen for it: hcrf (the "
+        "shipped HCRF, default), hcrf-hard (the hard benchmark's HCRF), trees (its gradient-boosted trees)",
+    )
+
+
+def _recogniser(args: argparse.Namespace) -> str:
+    """``--recogniser``, checked: an unknown name is a user error naming the known ones."""
+    from attendant.recognition.recognisers import recogniser_choice
+
+    try:
+        return recogniser_choice(args.recogniser).name
+    except ValueError as exc:
+        raise AttendantError(f"--recogniser: {exc}") from None
+
+
 def _recordings(out: Path) -> Recordings:
     """Each trial recorded as a rosbag2 (MCAP) folder in ``out/recordings``."""
     from attendant.experiments.attending import Recordings
@@ -63,6 +88,7 @@ def _resume(args: argparse.Namespace) -> Resume:
         "family": args.family,
         "scenario_dir": None if args.scenario_dir is None else str(args.scenario_dir),
         "record": args.record,
+        "recogniser": args.recogniser,
     }
     return Resume(args.out / RESULTS_NAME, "experiment attending", arguments)
 
@@ -108,6 +134,7 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
+    _add_recogniser(parser)
     add_quiet(parser)
     parser.epilog = EXPERIMENT_EPILOG
 
@@ -124,7 +151,7 @@ def _run_experiment(args: argparse.Namespace) -> int:
 
     if args.subjects < 2:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
-    cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed)
+    cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed, recogniser=_recogniser(args))
     check_scenario_choice(args)
     with interrupts():
         if args.family is not None or args.scenario_dir is not None:
@@ -148,7 +175,8 @@ def _run_shipped(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
         "without: follow only), paired two-sided t-tests per scenario and measure. A subject is the "
         "scenario with its own walking speed, body, approach path, place on a bench and bystander "
         f"position, drawn from its seed; the target's path keeps at least {cfg.subject.min_passing_m:g} m "
-        "from a standing bystander."
+        "from a standing bystander. "
+        f"Recognition: {cfg.choice.summary} (`--recogniser {cfg.recogniser}`)."
     )
     report = _write(args.out, paths, "Attending experiment", intro, summary, results)
     print(f"report: {report}", file=sys.stderr)
@@ -173,7 +201,8 @@ def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
         f"The attending experiment on {len(groups)} scenario file(s) of {', '.join(labels)}: each file is one "
         "simulated subject, run as it is with adaptive attendance and without (follow only); paired two-sided "
         "t-tests per family and split over its files. Every file, with its family, split and seed, is listed "
-        "under Groups and can be opened, edited and rerun (`attendant simulate FILE`)."
+        "under Groups and can be opened, edited and rerun (`attendant simulate FILE`). "
+        f"Recognition: {cfg.choice.summary} (`--recogniser {cfg.recogniser}`)."
     )
     report = _write(args.out, list(groups), "Attending experiment on generated scenarios", intro, summary, results)
     print(f"report: {report}", file=sys.stderr)
@@ -233,27 +262,31 @@ def _add_bench(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default="scenario2", help="scenario (default scenario2)")
     parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_recogniser(parser)
 
 
 def _run_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from attendant.experiments.attending import ExperimentConfig
     from attendant.experiments.profile import profile_episode
     from attendant.experiments.trial import run_trial
     from attendant.experiments.warmup import warm_up
-    from attendant.recognition import load_default_model
     from attendant.world.scenario import load_scenario
 
+    cfg = ExperimentConfig(recogniser=_recogniser(args))
+    trial_cfg = cfg.trial_config()
     scenario = load_scenario(scenario_paths([args.scenario])[0])
-    hcrf = load_default_model()
-    warm_up(None, lambda message: print(message, file=sys.stderr), hcrf)
-    cold = run_trial(scenario, args.seed, True, hcrf)  # the process's first episode: one-off set-up included
-    result = run_trial(scenario, args.seed, True, hcrf)
+    model = cfg.choice.load()
+    warm_up(trial_cfg, lambda message: print(message, file=sys.stderr), model)
+    cold = run_trial(scenario, args.seed, True, model, trial_cfg)  # the process's first episode: one-off set-up
+    result = run_trial(scenario, args.seed, True, model, trial_cfg)
     print("timing each stage over a third episode ...", file=sys.stderr)
-    profile = profile_episode(scenario, args.seed, hcrf).as_dict()
+    profile = profile_episode(scenario, args.seed, model, trial_cfg.attendant).as_dict()
     ms = result.cycle_ms
     out = {
         "scenario": scenario.name,
+        "recogniser": cfg.recogniser,
         "cycles": int(ms.size),
         "pipeline_ms_median": float(np.median(ms)),
         "pipeline_ms_p95": float(np.percentile(ms, 95)),

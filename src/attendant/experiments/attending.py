@@ -4,7 +4,9 @@ Four scenarios x ``subjects`` simulated subjects x two conditions: ``with`` (the
 attendant) and ``without`` (follow-only, the paper's comparison). Each subject is the
 same seeded person in both conditions, so the conditions are compared pairwise with
 paired t-tests (``t(n-1)``, two-sided) per scenario and measure, laid out like Table II.
-Trials run in parallel processes (``jobs``).
+Trials run in parallel processes (``jobs``). The adaptive attendant recognises with the
+recogniser ``ExperimentConfig.recogniser`` names (:data:`~attendant.recognition.recognisers.RECOGNISERS`:
+the model and the state-machine thresholds it was chosen with).
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass, field, replace
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -32,23 +34,43 @@ from attendant.experiments.subjects import SubjectConfig, make_subjects
 from attendant.experiments.trial import TrialConfig, TrialRecording, TrialResult, run_trial
 from attendant.experiments.warmup import WarmUp, warm_up
 from attendant.progress import Progress, no_progress
-from attendant.recognition import load_default_model
-from attendant.recognition.hcrf import HCRF
+from attendant.recognition.online import WindowModel
+from attendant.recognition.recognisers import DEFAULT_RECOGNISER, RecogniserChoice, recogniser_choice
 from attendant.world.scenario import Scenario, load_scenario, shipped_scenarios
 
 
 @dataclass(frozen=True)
 class ExperimentConfig:
-    """The design: subjects per scenario, the base seed, and how trials and subjects are made."""
+    """The design: subjects per scenario, the base seed, how trials and subjects are made, and the recogniser.
+
+    ``recogniser``: the name of the adaptive attendant's window model
+    (:data:`~attendant.recognition.recognisers.RECOGNISERS`); its thresholds replace those of
+    ``trial.attendant.state_machine`` in every trial (:meth:`trial_config`).
+    """
 
     subjects: int = 15
     seed: int = 0
     trial: TrialConfig = field(default_factory=TrialConfig)
     subject: SubjectConfig = field(default_factory=SubjectConfig)
+    recogniser: str = DEFAULT_RECOGNISER
 
     def __post_init__(self) -> None:
         if self.subjects < 1:
             raise ValueError(f"subjects must be >= 1, got {self.subjects}")
+        recogniser_choice(self.recogniser)  # ValueError naming the known ones
+
+    @property
+    def choice(self) -> RecogniserChoice:
+        """The recogniser :attr:`recogniser` names."""
+        return recogniser_choice(self.recogniser)
+
+    def trial_config(self) -> TrialConfig:
+        """:attr:`trial` with the recogniser's thresholds in the attendant's state machine: what each trial runs."""
+        att = self.trial.attendant
+        machine = self.choice.state_machine(att.state_machine)
+        if machine is att.state_machine:
+            return self.trial
+        return replace(self.trial, attendant=replace(att, state_machine=machine))
 
 
 @dataclass(frozen=True)
@@ -74,15 +96,16 @@ class _Job:
     open_recording: TrialRecording | None = None
 
 
-@lru_cache(maxsize=1)
-def _hcrf() -> HCRF:
-    return load_default_model()
+@cache
+def _model(name: str) -> WindowModel:
+    """The recogniser's model, read once per process (and inherited by forked workers)."""
+    return recogniser_choice(name).load()
 
 
-def _run_job(args: tuple[_Job, TrialConfig]) -> TrialResult:
-    job, cfg = args
-    hcrf = _hcrf() if job.adaptive else None
-    return run_trial(job.scenario, job.seed, job.adaptive, hcrf, cfg, job.subject, job.record, job.open_recording)
+def _run_job(args: tuple[_Job, TrialConfig, str]) -> TrialResult:
+    job, cfg, recogniser = args
+    model = _model(recogniser) if job.adaptive else None
+    return run_trial(job.scenario, job.seed, job.adaptive, model, cfg, job.subject, job.record, job.open_recording)
 
 
 def _jobs(paths: Sequence[Path], cfg: ExperimentConfig, rec: Recordings | None) -> list[_Job]:
@@ -152,10 +175,9 @@ def _file_digest(path: Path, h: Any) -> None:
 def design_digest(planned: Sequence[_Job], cfg: ExperimentConfig) -> str:
     """A digest of everything that decides the trials: order, seeds, scenario and map files, models, configuration."""
     from attendant.perception.detector import default_model_path as detector_model
-    from attendant.recognition import default_model_path as hcrf_model
 
     h = hashlib.sha256(repr(cfg).encode())
-    files: set[Path] = {detector_model(), hcrf_model()}
+    files: set[Path] = {detector_model(), cfg.choice.path}
     for job in planned:
         h.update(f"{job.scenario.name}|{job.subject}|{job.seed}|{job.adaptive}|{job.record is not None};".encode())
         files |= {Path(job.scenario_path), job.scenario.map_path}
@@ -180,9 +202,9 @@ def _ignore_interrupts() -> None:
             pass
 
 
-def _run_job_at(item: tuple[int, _Job, TrialConfig]) -> tuple[int, TrialResult]:
-    index, job, cfg = item
-    return index, _run_job((job, cfg))
+def _run_job_at(item: tuple[int, _Job, TrialConfig, str]) -> tuple[int, TrialResult]:
+    index, job, cfg, recogniser = item
+    return index, _run_job((job, cfg, recogniser))
 
 
 def run_design(
@@ -226,9 +248,10 @@ def run_design(
         if done and note is not None:
             note(f"resuming: {len(done)} of {len(planned)} trials already in {resume.path}")
     try:
-        todo = [(i, job, cfg.trial) for i, job in enumerate(planned) if i not in done]
-        hcrf = _hcrf() if todo else None  # loaded once, before the fork and outside the trials' times
-        warmed = warm_up(cfg.trial, note, hcrf) if warm and todo else None
+        trial_cfg = cfg.trial_config()
+        todo = [(i, job, trial_cfg, cfg.recogniser) for i, job in enumerate(planned) if i not in done]
+        model = _model(cfg.recogniser) if todo else None  # loaded once, before the fork and outside the trials' times
+        warmed = warm_up(trial_cfg, note, model) if warm and todo else None
         resumed = len(done)
         steps(resumed, len(planned), "")
         start = time.perf_counter()
@@ -313,8 +336,24 @@ def _outcomes(results: Sequence[TrialResult]) -> dict[str, dict[str, int]]:
     return outcomes
 
 
+def sittings_summary(results: Sequence[TrialResult]) -> dict[str, int]:
+    """How often the adaptive attendant entered Sitting, and how often falsely (:func:`~attendant.experiments.trial.recognised_sittings`).
+
+    ``false``: entries while the target was not sitting down on that seat; ``false_on_another_seat``:
+    those of them while the target sat on another seat; ``trials_with_false``: trials with any.
+    """
+    adaptive = [r for r in results if r.adaptive]
+    entries = [e for r in adaptive for e in r.recognised_sittings]
+    return {
+        "entered": len(entries),
+        "false": sum(bool(e["false"]) for e in entries),
+        "false_on_another_seat": sum(bool(e["false"]) and e["target_seat_id"] is not None for e in entries),
+        "trials_with_false": sum(r.false_sittings > 0 for r in adaptive),
+    }
+
+
 def group_summary(results: Sequence[TrialResult], group_of: dict[str, str]) -> dict[str, dict[str, Any]]:
-    """Per group (``family:split``): its scenarios, outcome counts per condition and contacts."""
+    """Per group (``family:split``): its scenarios, outcome counts per condition, contacts and false sittings."""
     out: dict[str, dict[str, Any]] = {}
     for label in sorted(set(group_of.values())):
         mine = [r for r in results if group_of[r.scenario] == label]
@@ -327,6 +366,7 @@ def group_summary(results: Sequence[TrialResult], group_of: dict[str, str]) -> d
             "outcomes": _outcomes(mine),
             "contacts_with": sum(len(r.contacts) for r in mine if r.adaptive),
             "contacts_without": sum(len(r.contacts) for r in mine if not r.adaptive),
+            "false_sittings_with": sum(r.false_sittings for r in mine if r.adaptive),
         }
     return out
 
@@ -341,7 +381,9 @@ def summarise(
     ``realtime_factor`` is the simulated time over the trials' own wall time, so with
     ``jobs`` above the number of free cores each trial's share of the machine lowers it.
     With ``group_of`` (scenario name -> ``family:split``), Table II is per group and
-    ``groups`` gives each group's scenarios and outcome counts.
+    ``groups`` gives each group's scenarios and outcome counts. ``false_sittings`` counts the
+    adaptive attendant's entries into Sitting while the target was not sitting down on that seat
+    (``recognised_sittings``: :func:`sittings_summary`).
     """
     outcomes = _outcomes(results)
     adaptive = [r for r in results if r.adaptive]
@@ -370,6 +412,8 @@ def summarise(
         ),
         "trials": len(results),
         "stand_ups": stand_up_summary(results),
+        "false_sittings": sum(r.false_sittings for r in adaptive),
+        "recognised_sittings": sittings_summary(results),
         "outcomes": outcomes,
         "follow_distance_m_median": _median([r.follow_distance_m for r in results]),
         "follow_distance_steady_m_median": _median([r.follow_distance_steady_m for r in results]),
@@ -408,11 +452,13 @@ def run_attending_experiment(
 
     ``groups`` (scenario file -> ``family:split``): run each file once as it is, one subject
     of its group, and summarise per group. ``resume``, ``steps``, ``note``: see :func:`run_design`;
-    the summary's ``resumed_trials`` counts the trials read from the results file.
+    the summary's ``resumed_trials`` counts the trials read from the results file, and
+    ``recogniser`` says which model and thresholds recognised (:meth:`RecogniserChoice.describe`).
     """
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
     run = run_design(paths, cfg, jobs, progress, recordings, groups, resume, steps, note)
     group_of = None if groups is None else {load_scenario(p).name: label for p, label in groups.items()}
     summary = summarise(run.results, run.wall_s, jobs, group_of)
     summary["resumed_trials"] = run.resumed
+    summary["recogniser"] = cfg.choice.describe(cfg.trial_config().attendant.state_machine, _model(cfg.recogniser))
     return summary, run.results

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from attendant.experiments.trial import sim_config_for
-from attendant.recognition.hcrf import HCRF
+from attendant.recognition.online import WindowModel
 from attendant.sim.env import SimEnv
 from attendant.system.build import build_attendant
 from attendant.system.config import AttendantConfig
@@ -54,13 +54,17 @@ class EpisodeProfile:
 
 
 def profile_episode(
-    scenario: Scenario, seed: int, hcrf: HCRF | None, config: AttendantConfig | None = None
+    scenario: Scenario, seed: int, model: WindowModel | None, config: AttendantConfig | None = None
 ) -> EpisodeProfile:
-    """Run ``scenario`` once (adaptive unless ``config`` says otherwise) and time every stage."""
+    """Run ``scenario`` once (adaptive unless ``config`` says otherwise) and time every stage.
+
+    ``model``: the recogniser's window model (the shipped HCRF when None), with the thresholds of
+    ``config.state_machine``.
+    """
     cfg = config or AttendantConfig()
     env = SimEnv(scenario, sim_config_for(cfg))
     obs = env.reset(seed)
-    att = build_attendant(scenario.grid, scenario.seats, cfg, scenario.robot_start, seed=seed, hcrf=hcrf)
+    att = build_attendant(scenario.grid, scenario.seats, cfg, scenario.robot_start, seed=seed, model=model)
     totals: dict[str, float] = {}
     calls: dict[str, int] = {}
 

@@ -6,7 +6,8 @@ the target's whole script: it ends at the scenario's duration, or, for a script 
 seated, ``after_seated_s`` after the target sat down for its last sitting (the first for a
 script with one), whichever comes first, and always with a defined outcome (see
 :data:`OUTCOMES`). Each sitting episode is measured on its own (:func:`sitting_episodes`),
-and every contact of the robot is listed (:func:`contact_event`).
+every time the attendant entered Sitting is listed and checked against the truth
+(:func:`recognised_sittings`), and every contact of the robot is listed (:func:`contact_event`).
 """
 
 from __future__ import annotations
@@ -24,14 +25,17 @@ from numpy.typing import ArrayLike
 
 from attendant.behaviour.actions import seated_pose
 from attendant.behaviour.waiting_position import WaitingPosition
+from attendant.evaluation.recognition.events import EventConfig
 from attendant.experiments.attending_metrics import MetricsConfig, TrialLog, time_to_rest_s, trial_measures
-from attendant.recognition.hcrf import HCRF
+from attendant.recognition.online import WindowModel
+from attendant.recognition.state_machine import Transition
 from attendant.sim.config import RobotConfig, SimConfig
 from attendant.sim.env import GroundTruth, SimEnv
 from attendant.system.build import build_attendant
 from attendant.system.config import MAX_SPEED_MPS, AttendantConfig
 from attendant.system.output import StackOutput
 from attendant.system.report import CycleReport
+from attendant.system.stages import StateMachineRecogniser
 from attendant.types import FloatArray, HumanState, LaserScan, LockState, Odometry, Pose2D
 from attendant.validation import require_positive
 from attendant.world.scenario import Scenario, Sit
@@ -96,6 +100,8 @@ class TrialResult:
         sim_s / wall_s: simulated and wall-clock duration (s).
         sittings: one entry per time the target sat (:func:`sitting_episodes`).
         contacts: one entry per contact of the robot (:func:`contact_event`).
+        recognised_sittings: one entry per time the attendant entered Sitting, false ones
+            flagged (:func:`recognised_sittings`; none without adaptation).
     """
 
     scenario: str
@@ -120,6 +126,12 @@ class TrialResult:
     wall_s: float
     sittings: tuple[dict[str, Any], ...] = ()
     contacts: tuple[dict[str, Any], ...] = ()
+    recognised_sittings: tuple[dict[str, Any], ...] = ()
+
+    @property
+    def false_sittings(self) -> int:
+        """How often the attendant entered Sitting while the target was not sitting down on that seat."""
+        return sum(bool(e["false"]) for e in self.recognised_sittings)
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready digest (no per-cycle arrays)."""
@@ -152,6 +164,8 @@ class TrialResult:
             "wall_s": self.wall_s,
             "sittings": [_json_ready(e) for e in self.sittings],
             "contacts": list(self.contacts),
+            "recognised_sittings": [_json_ready(e) for e in self.recognised_sittings],
+            "false_sittings": self.false_sittings,
         }
 
 
@@ -313,6 +327,59 @@ def _following_again(log: TrialLog, states: tuple[HumanState, ...], stood: int) 
     return {"walked_at_s": t_walk, "following_after_s": after}
 
 
+SIT_EARLY_S = -EventConfig().sit_window_s[0]
+"""A sitting recognised this long (s) before the target arrived at the seat still counts, as in the recognition benchmark."""
+
+
+def true_sittings(log: TrialLog, seat_ids: tuple[str | None, ...]) -> list[tuple[str | None, float, float]]:
+    """Each time the target sat: ``(seat, from_s, to_s)``, the span a recognition of it may fall in.
+
+    From :data:`SIT_EARLY_S` before the arrival at the seat (the last walking frame before the
+    hips reached it) until the hips left it (the end of the log when they never did).
+    ``seat_ids`` ``(T,)``: the seat the target was on, per row of ``log``.
+    """
+    seated = np.array([s is HumanState.SITTING for s in log.target_state], dtype=bool)
+    edges = np.diff(seated.astype(np.int8), prepend=0, append=0)
+    starts, ends = np.nonzero(edges > 0)[0], np.nonzero(edges < 0)[0]
+    out: list[tuple[str | None, float, float]] = []
+    previous_end = 0
+    for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
+        walked = [i for i in range(previous_end, a) if log.target_state[i] is HumanState.WALKING]
+        arrival = float(log.stamps_s[walked[-1] if walked else a])
+        until = float(log.stamps_s[b]) if b < len(log.stamps_s) else math.inf
+        out.append((seat_ids[a], arrival - SIT_EARLY_S, until))
+        previous_end = b
+    return out
+
+
+def recognised_sittings(
+    transitions: Sequence[Transition], log: TrialLog, seat_ids: tuple[str | None, ...]
+) -> tuple[dict[str, Any], ...]:
+    """Each time the attendant entered Sitting: when (s), on which seat, by which rule, and whether it was false.
+
+    An entry is true when the target sat on that seat and the entry falls in the span of
+    :func:`true_sittings` (from shortly before they arrived at it until they stood up); otherwise
+    it is ``false``: the target was not sitting down at all, or on another seat
+    (``target_seat_id`` names the seat they were sitting on then, None for none).
+    """
+    spans = true_sittings(log, seat_ids)
+    out: list[dict[str, Any]] = []
+    for t in transitions:
+        if t.to_state is not HumanState.SITTING:
+            continue
+        sat_on = [seat for seat, lo, hi in spans if lo <= t.stamp_s <= hi]
+        out.append(
+            {
+                "t_s": t.stamp_s,
+                "seat_id": t.seat_id,
+                "reason": t.reason,
+                "target_seat_id": sat_on[0] if sat_on else None,
+                "false": t.seat_id is None or t.seat_id not in sat_on,
+            }
+        )
+    return tuple(out)
+
+
 def _target_xy(truth: GroundTruth) -> tuple[FloatArray, float]:
     """The target's position as a laser sees it (between the legs) and its body yaw."""
     t = truth.target
@@ -353,13 +420,16 @@ def run_trial(
     scenario: Scenario,
     seed: int,
     adaptive: bool,
-    hcrf: HCRF | None = None,
+    model: WindowModel | None = None,
     cfg: TrialConfig | None = None,
     subject: int = 0,
     record: Path | None = None,
     open_recording: TrialRecording | None = None,
 ) -> TrialResult:
     """Run one trial; never raises for what happens inside the loop (it is the outcome).
+
+    ``model``: the window model the adaptive attendant's state machine scores (the shipped HCRF
+    when None), with the thresholds of ``cfg.attendant.state_machine``.
 
     With ``record``, the trial is also written by ``open_recording`` at that path (a rosbag2
     folder in MCAP with ``attendant.io.trial_recording.open_trial_recording``: scans, odometry,
@@ -373,7 +443,7 @@ def run_trial(
     obs = env.reset(seed)
     truth = env.truth()
     attendant = build_attendant(
-        scenario.grid, scenario.seats, att_cfg, initial_pose=scenario.robot_start, seed=seed, hcrf=hcrf
+        scenario.grid, scenario.seats, att_cfg, initial_pose=scenario.robot_start, seed=seed, model=model
     )
     n_others = len(truth.people) - 1
     rows: dict[str, list[Any]] = {
@@ -509,4 +579,10 @@ def run_trial(
         wall_s=wall,
         sittings=sitting_episodes(log, tuple(states), tuple(seat_ids), cfg.metrics),
         contacts=tuple(contacts),
+        recognised_sittings=recognised_sittings(_transitions(attendant.recogniser), log, tuple(seat_ids)),
     )
+
+
+def _transitions(recogniser: object) -> tuple[Transition, ...]:
+    """The state machine's transitions, when the recogniser is one (none for the follow-only condition)."""
+    return recogniser.state_machine.transitions if isinstance(recogniser, StateMachineRecogniser) else ()

@@ -25,7 +25,7 @@ from attendant.experiments.trial import TrialConfig, run_trial
 from attendant.navigation.errors import PlanningError
 from attendant.navigation.planner import KinodynamicPlanner
 from attendant.recognition import load_default_model
-from attendant.recognition.hcrf import HCRF
+from attendant.recognition.online import WindowModel
 from attendant.types import Pose2D, Twist2D
 from attendant.world.scenario import load_scenario, resolve_scenario
 
@@ -94,12 +94,13 @@ def _arrive(cfg: TrialConfig) -> None:
 
 
 def warm_up(
-    cfg: TrialConfig | None = None, note: Callable[[str], None] | None = None, hcrf: HCRF | None = None
+    cfg: TrialConfig | None = None, note: Callable[[str], None] | None = None, model: WindowModel | None = None
 ) -> WarmUp:
     """Make the first call of every kernel a closed-loop trial uses; ``note`` hears what is happening.
 
-    ``cfg``: the trials' configuration (the attendant's planner among it); ``hcrf``: the
-    recognition model (default: the shipped one). Returns the wall time and what was compiled
+    ``cfg``: the trials' configuration (the attendant's planner and state machine among it);
+    ``model``: the recogniser's window model (default: the shipped HCRF), so that its kernel
+    (the HCRF's, or the trees') is loaded too. Returns the wall time and what was compiled
     or loaded; nothing a trial reports includes this time.
     """
     cfg = cfg or TrialConfig()
@@ -112,7 +113,7 @@ def warm_up(
     t0 = time.perf_counter()
     scenario = load_scenario(resolve_scenario(WARM_UP_SCENARIO))
     short = dataclasses.replace(scenario, duration_s=min(WARM_UP_S, scenario.duration_s))
-    run_trial(short, 0, True, hcrf or load_default_model(), cfg)
+    run_trial(short, 0, True, model if model is not None else load_default_model(), cfg)
     _arrive(cfg)
     wall = time.perf_counter() - t0
     misses, hits = _cache_counts()

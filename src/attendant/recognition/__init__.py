@@ -26,6 +26,12 @@ from attendant.recognition.online import (
     WindowScore,
     model_features,
 )
+from attendant.recognition.recognisers import (
+    DEFAULT_RECOGNISER,
+    RECOGNISERS,
+    RecogniserChoice,
+    recogniser_choice,
+)
 from attendant.recognition.state_machine import StateMachine, StateMachineConfig, Transition
 
 
@@ -33,7 +39,8 @@ def default_model_path() -> Path:
     """The shipped sit / pass-by HCRF, trained by ``attendant experiment recognition --save-model`` (Table I analogue).
 
     The hard benchmark's models (``--benchmark hard``) sit beside it in ``models/`` and are not
-    shipped: ``docs/recognition.md`` says why.
+    the default (``docs/recognition.md`` says why); the attendant runs them by name
+    (:data:`RECOGNISERS`, ``attendant experiment attending --recogniser``).
     """
     return Path(__file__).resolve().parent / "models" / "hcrf_sit.json"
 
@@ -45,12 +52,15 @@ def load_default_model() -> HCRF:
 
 __all__ = [
     "ALL_FEATURES",
+    "DEFAULT_RECOGNISER",
     "EXTRA_FEATURES",
     "FEATURE_NAMES",
     "HCRF",
+    "RECOGNISERS",
     "FeatureConfig",
     "OnlineRecognizer",
     "OrientationKind",
+    "RecogniserChoice",
     "RecognizerConfig",
     "StateFeatures",
     "StateMachine",
@@ -63,5 +73,6 @@ __all__ = [
     "default_model_path",
     "load_default_model",
     "model_features",
+    "recogniser_choice",
     "state_features",
 ]

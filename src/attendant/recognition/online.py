@@ -106,7 +106,11 @@ class WindowModel(Protocol):
     """A window classifier: ``classes_`` ``(Y,)`` and ``predict_proba(x (n, T, d)) -> (n, Y)``.
 
     ``feature_names_`` (optional): which of :data:`~attendant.recognition.features.ALL_FEATURES`
-    its ``d`` columns are; without it, the paper's three (:func:`model_features`).
+    its ``d`` columns are; without it, the paper's three (:func:`model_features`). ``n_frames_``
+    (optional): the window length it was fitted on, which must be the recogniser's. The shipped
+    HCRF (:class:`~attendant.recognition.hcrf.HCRF`) and the boosted trees
+    (:class:`~attendant.recognition.trees.TreeWindowModel`) are window models; the attendant runs
+    any of them by name (:mod:`attendant.recognition.recognisers`).
     """
 
     classes_: NDArray[Any]
@@ -232,6 +236,11 @@ class OnlineRecognizer:
         mean = getattr(model, "mean_", None)
         if mean is not None and int(np.asarray(mean).shape[0]) != len(names):
             raise ValueError(f"the model expects {np.asarray(mean).shape[0]} features per frame, it names {len(names)}")
+        frames = getattr(model, "n_frames_", None)
+        if frames is not None and int(frames) != config.window.n_frames:
+            raise ValueError(
+                f"the model scores windows of {frames} frames, the recogniser's hold {config.window.n_frames}"
+            )
         self.model = model
         self.config = config
         self.columns = np.array([ALL_FEATURES.index(n) for n in names], dtype=np.int64)

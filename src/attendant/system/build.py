@@ -3,9 +3,10 @@
 :func:`build_attendant` is what the simulator experiments use; :func:`build_stack` is the
 factory the ROS 2 node and bag replay find by name (``attendant.system:build_stack``). The
 stages are the defaults of :mod:`attendant.system.interfaces`: the leg detector, the UKF
-tracker with the target lock, the HCRF state machine with the rise watch (or, not adaptive,
-follow only), the action table, Monte Carlo localisation (or dead reckoning from a known
-start), the kinodynamic planner, the trajectory controller and the safety layer.
+tracker with the target lock, the state machine over the shipped HCRF (or any other window
+model) with the rise watch (or, not adaptive, follow only), the action table, Monte Carlo
+localisation (or dead reckoning from a known start), the kinodynamic planner, the trajectory
+controller and the safety layer.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from attendant.navigation.localization import MonteCarloLocalizer
 from attendant.navigation.planner import KinodynamicPlanner
 from attendant.perception.detector import PeopleDetector, load_default_detector
 from attendant.recognition import load_default_model
-from attendant.recognition.hcrf import HCRF
+from attendant.recognition.online import WindowModel
 from attendant.recognition.state_machine import StateMachine
 from attendant.safety.layer import SafetyLayer
 from attendant.system.config import AttendantConfig, load_config
@@ -64,7 +65,9 @@ def build_attendant(
     config: AttendantConfig | None = None,
     initial_pose: Pose2D | None = None,
     seed: int = 0,
-    hcrf: HCRF | None = None,
+    model: WindowModel | None = None,
+    *,
+    hcrf: WindowModel | None = None,
 ) -> Attendant:
     """The default attendant.
 
@@ -74,12 +77,21 @@ def build_attendant(
         initial_pose: the robot's start in the map (MCL starts around it; None: global
             localisation, which needs the robot to move before it converges).
         seed: seed of the localiser's and planner's randomness.
-        hcrf: the recognition model (the shipped one when None; unused when not adaptive).
+        model: the window model the state machine scores (any
+            :class:`~attendant.recognition.online.WindowModel`: the shipped HCRF when None; unused
+            when not adaptive). Its thresholds are ``config.state_machine``'s
+            (:meth:`~attendant.recognition.recognisers.RecogniserChoice.state_machine` gives a named
+            model's).
+        hcrf: the same as ``model``, under its earlier name.
 
     Raises:
         ValueError: ``config.localize`` is off and ``initial_pose`` is None (dead reckoning
-            needs a start).
+            needs a start); both ``model`` and ``hcrf`` are given; the model does not fit the
+            state machine (it lacks the ``sit`` class, names unknown features or another window length).
     """
+    if model is not None and hcrf is not None:
+        raise ValueError("give the window model as model or as hcrf, not both")
+    window_model = model if model is not None else hcrf
     cfg = config if config is not None else AttendantConfig()
     rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2)]
     localiser: Localiser
@@ -97,7 +109,8 @@ def build_attendant(
     recogniser: Recogniser
     rise: RiseWatch | None = None
     if cfg.adaptive:
-        state_machine = StateMachine(hcrf if hcrf is not None else load_default_model(), cfg.state_machine)
+        chosen = window_model if window_model is not None else load_default_model()
+        state_machine = StateMachine(chosen, cfg.state_machine)
         recogniser = StateMachineRecogniser(state_machine, seats)
         rise = RiseWatch(state_machine, seats, cfg.rising)
         selector = ActionSelector(default_action_table(cfg.follow, cfg.waiting))

@@ -11,8 +11,12 @@ The stages, their work methods and their defaults:
   (:class:`~attendant.perception.detector.PeopleDetector`).
 - :class:`Tracker` ``track``: one UKF per person, and the target lock
   (:class:`~attendant.system.stages.LockedTracker`).
-- :class:`Recogniser` ``recognise``: the HCRF state machine
-  (:class:`~attendant.system.stages.StateMachineRecogniser`).
+- :class:`Recogniser` ``recognise``: the state machine over a window model
+  (:class:`~attendant.system.stages.StateMachineRecogniser`). The model is any
+  :class:`~attendant.recognition.online.WindowModel` (``classes_``, ``predict_proba``): the
+  shipped HCRF by default, or one named in :data:`~attendant.recognition.recognisers.RECOGNISERS`.
+  That protocol lives in :mod:`attendant.recognition`, below this package, because the state
+  machine that calls it does.
 - :class:`RiseWatcher` ``watch``: a seated target's torso moving forward
   (:class:`~attendant.system.rising.RiseWatch`).
 - :class:`Behaviour` ``decide``: the action table
@@ -101,7 +105,9 @@ class Recogniser(Protocol):
     The default (the paper's) takes three features of the target's track per frame (speed,
     distance to the nearest seat, orientation relative to it) and scores sliding windows
     of them with a hidden conditional random field,
-    ``P(y | x) = sum_h exp Psi(y, h, x) / sum_{y', h} exp Psi(y', h, x)``; its state machine
+    ``P(y | x) = sum_h exp Psi(y, h, x) / sum_{y', h} exp Psi(y', h, x)`` (or with any other
+    :class:`~attendant.recognition.online.WindowModel`, such as boosted trees on the flattened
+    window); its state machine
     moves to SITTING after ``sit_windows`` windows in a row with ``P(sit) >= sit_threshold``
     near a seat, and between walking and standing on the windows' speeds.
     """
