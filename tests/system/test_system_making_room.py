@@ -88,7 +88,9 @@ def _layer(seats: list[Seat]) -> SafetyLayer:
 
 
 def _scene(robot: Pose2D, target: Track, state: HumanState, rose_at_s: float) -> SafetyScene:
-    return SafetyScene(1.0, robot, target, (target,), target.track_id, state, rose_at_s, ScanPoints(np.zeros((0, 2)), 0.6))
+    return SafetyScene(
+        1.0, robot, target, (target,), target.track_id, state, rose_at_s, ScanPoints(np.zeros((0, 2)), 0.6)
+    )
 
 
 def _map_velocity(cmd: Twist2D, yaw: float) -> tuple[float, float]:
