@@ -49,6 +49,7 @@ SMALL: dict[tuple[str, ...], list[str]] = {
     ("bench", "tracking"): ["--scans", "10", "--repeats", "40"],
     ("bench", "behaviour"): ["--repeats", "1"],
     ("bench", "planning"): ["--problems-per-map", "1", "--replans", "1", "--no-ompl"],
+    ("bench", "relock"): ["--cases", "1", "--jobs", "1"],
     ("eval", "orientation"): ["--frames", "5"],
     ("eval", "tracking-sim"): ["--scenario", "scenario1", "--duration-s", "1.5", "--no-crossing", "--seeds", "1"],
     ("eval", "localization"): ["--duration", "1.5"],

@@ -183,7 +183,10 @@ def test_a_bystander_known_before_the_loss_does_not_take_over() -> None:
         lock.update([_track(1, 0.1 * k, 1.0 + 0.1 * k, 0.0, 1.0), walker], 0.1 * k, None)
     x = _predicted_x(2.0, 1.0, 0.2)
     assert lock.update([_track(2, 1.2, x, 0.0, 0.8)], 1.2, None) is LockState.COASTING
-    assert lock.update([_track(3, 1.3, _predicted_x(2.0, 1.0, 0.3), 0.0, 0.7)], 1.3, None) is LockState.LOCKED
+    # a new track where the target would be takes over, the walker measured on its way elsewhere
+    walker = _track(2, 1.3, x + 0.05, 0.6, 0.3, 0.6)
+    target = _track(3, 1.3, _predicted_x(2.0, 1.0, 0.3), 0.0, 0.7)
+    assert lock.update([walker, target], 1.3, None) is LockState.LOCKED
     assert lock.target_id == 3
 
 
@@ -423,3 +426,183 @@ def test_a_target_who_walks_up_to_a_bystander_keeps_the_lock() -> None:
             tracks.append(_track(3, t, 3.4, 1.8))
         lock.update(tracks, t, None)
     assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
+# Rule 1, before the first lock: the nearest person walking away in front
+
+
+def test_first_lock_takes_the_nearest_walker_going_away_when_no_one_is_in_the_cone(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    lock = TargetLock(LockConfig())
+    robot = Pose2D(10.0, 5.0, math.pi / 2)  # the robot faces +y in the tracks' frame
+    ahead = [
+        _track(1, 0.0, 10.0, 9.5, 0.0, 1.0),  # 4.5 m ahead, walking away
+        _track(2, 0.0, 7.5, 8.0, 0.0, 1.0),  # nearer (3.9 m), 40 deg aside, walking away
+        _track(3, 0.0, 12.3, 7.8, 0.0, -1.1),  # nearer still (3.6 m), walking towards the robot
+        _track(4, 0.0, 11.0, 8.5, 0.0, 0.1),  # nearer still (3.6 m), standing
+        _track(5, 0.0, 10.0, 3.0, 0.0, -1.0),  # behind, walking away
+    ]
+    assert lock.update(ahead, 0.0, robot) is LockState.NONE  # nobody followed for settled_after_s yet
+    with caplog.at_level("INFO", logger="attendant.lock"):
+        for k in range(1, 7):
+            t = 0.1 * k
+            moved = [
+                _track(p.track_id, t, p.x_m + p.vx_mps * t, p.y_m + p.vy_mps * t, p.vx_mps, p.vy_mps) for p in ahead
+            ]
+            state = lock.update(moved, t, robot)
+    assert state is LockState.LOCKED and lock.target_id == 2 and lock.acquired_by == "walking_away"
+    assert "walking_away" in caplog.text and "track 2" in caplog.text
+
+
+def test_first_lock_prefers_the_cone_and_the_wide_rule_never_reacquires() -> None:
+    lock = TargetLock(LockConfig())
+    for k in range(8):  # a walker going away at 4 m, and someone standing in the cone at 2.5 m
+        t = 0.1 * k
+        lock.update([_track(1, t, 4.0 + t, 0.0, 1.0), _track(2, t, 2.5, 0.3)], t, None)
+    assert lock.target_id == 2 and lock.acquired_by == "cone"
+    fresh = TargetLock(LockConfig())
+    for k in range(8):
+        t = 0.1 * k
+        fresh.update([_track(1, t, 4.0 + t, 0.0, 1.0)], t, None)
+    assert fresh.target_id == 1 and fresh.acquired_by == "walking_away"
+    for k in range(8, 60):  # the target is gone for good; a new walker going away 5 m in front is not taken
+        t = 0.1 * k
+        state = fresh.update([_track(9, t, 4.0 + 0.1 * (k - 8), 3.5, 1.0)], t, None)
+    assert state is LockState.LOST and fresh.target_id == 1 and fresh.reacquisitions == 0
+
+
+def test_first_lock_beyond_its_reach_takes_no_one() -> None:
+    lock = TargetLock(LockConfig(first_acquire_max_distance_m=4.0))
+    for k in range(8):
+        t = 0.1 * k
+        state = lock.update([_track(1, t, 4.5 + t, 0.0, 1.0)], t, None)
+    assert state is LockState.NONE and lock.acquired_by is None
+    with pytest.raises(ValueError, match="first_acquire_half_angle_rad"):
+        LockConfig(first_acquire_half_angle_rad=math.radians(100.0))
+
+
+# Rule 3c: the prediction made for the candidate's own motion
+
+
+def test_a_target_who_walked_on_for_four_seconds_is_found_where_they_walked_to() -> None:
+    lock = TargetLock(LockConfig())
+    for k in range(11):  # walking at 1.2 m/s along x, measured until t = 1 s (at x = 2.2 m)
+        lock.update([_track(1, 0.1 * k, 1.0 + 0.12 * k, 0.0, 1.2)], 0.1 * k, None)
+    for k in range(11, 50):
+        lock.update([], 0.1 * k, None)
+    # 4 s later they walk on 4.8 m further on: beyond the reach of the stopping prediction (3 m)
+    state = lock.update([_track(7, 5.0, 2.2 + 4.8 + 0.1, 0.1, 1.15, 0.05)], 5.0, None)
+    assert state is LockState.LOCKED and lock.target_id == 7
+    # ... and one standing there is not taken: had they stopped, the target would be near x = 3.4 m
+    lock = TargetLock(LockConfig())
+    for k in range(11):
+        lock.update([_track(1, 0.1 * k, 1.0 + 0.12 * k, 0.0, 1.2)], 0.1 * k, None)
+    for k in range(11, 50):
+        lock.update([], 0.1 * k, None)
+    assert lock.update([_track(7, 5.0, 7.1, 0.1)], 5.0, None) is LockState.LOST
+
+
+def test_a_new_track_walking_off_across_the_targets_way_does_not_take_over() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)  # walking at 1 m/s along x, lost at (2, 0)
+    x = _predicted_x(2.0, 1.0, 0.4)
+    across = _track(6, 1.4, x, 0.1, 0.1, 0.8)  # where the target would be, leaving through a side door
+    back = _track(7, 1.4, x - 0.5, -0.3, -0.5)  # walking back towards where the robot is
+    assert lock.update([across, back], 1.4, None) is LockState.COASTING
+    assert lock.update([_track(8, 1.5, _predicted_x(2.0, 1.0, 0.5), 0.05, 0.7, 0.1)], 1.5, None) is LockState.LOCKED
+    assert lock.target_id == 8
+
+
+# Rule 3g: someone else's track born again
+
+
+def _walk_with_a_follower(lock: TargetLock) -> None:
+    """The target (track 1) walks at 1 m/s along x, someone (track 2) 0.9 m behind; both measured until t = 1 s."""
+    for k in range(11):
+        t = 0.1 * k
+        lock.update([_track(1, t, 2.0 + t, 0.0, 1.0), _track(2, t, 1.1 + t, 0.1, 1.0)], t, None)
+    assert lock.target_id == 1
+
+
+def test_the_person_behind_the_target_born_again_does_not_take_over() -> None:
+    lock = TargetLock(LockConfig(), target_id=1)
+    _walk_with_a_follower(lock)
+    for k in range(11, 16):  # both tracks gone
+        assert lock.update([], 0.1 * k, None) is LockState.COASTING
+    # a new track where the follower would be, walking on: the follower, not the target
+    assert lock.update([_track(5, 1.6, 1.1 + 1.6, 0.1, 1.0)], 1.6, None) is LockState.COASTING
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+    # a new track where the target would be takes over
+    both = [_track(5, 1.7, 1.1 + 1.7, 0.1, 1.0), _track(6, 1.7, 2.0 + 1.7, 0.0, 1.0)]
+    assert lock.update(both, 1.7, None) is LockState.LOCKED and lock.target_id == 6
+
+
+# Rule 3h: whoever stands in the way hides the target
+
+
+def test_a_new_track_between_the_robot_and_the_prediction_does_not_take_over() -> None:
+    lock = TargetLock(LockConfig(reacquire_radius_m=1.5))
+    robot = Pose2D(0.0, 0.0, 0.0)
+    for k in range(11):  # the target stands 3 m ahead of the robot
+        lock.update([_track(1, 0.1 * k, 3.0, 0.0)], 0.1 * k, robot)
+    # someone steps in 1.1 m in front of where the target stood, on the line of sight: not the target
+    assert lock.update([_track(4, 1.1, 1.9, 0.1)], 1.1, robot) is LockState.COASTING
+    # the same 1.1 m off to the side of the target is within reach, and takes over
+    assert lock.update([_track(4, 1.2, 1.9, 0.1), _track(5, 1.2, 3.0, 1.1)], 1.2, robot) is LockState.LOCKED
+    assert lock.target_id == 5
+
+
+# Rule 2: a track measured again where someone who hid the target would be is disowned
+
+
+def test_the_targets_track_measured_again_on_the_person_behind_is_disowned() -> None:
+    lock = TargetLock(LockConfig(), target_id=1)
+    _walk_with_a_follower(lock)
+    for k in range(11, 18):  # the target's track coasts, the follower's is gone
+        t = 0.1 * k
+        assert lock.update([_track(1, t, 2.0 + 1.0, 0.0, 0.3, coasting=True)], t, None) is LockState.COASTING
+    # the target's track takes the follower's legs, where the follower would be
+    taken = _track(1, 1.8, 1.1 + 1.8, 0.1, 1.0)
+    assert lock.update([taken], 1.8, None) is LockState.COASTING
+    assert lock.target() is not taken
+    assert lock.update([_track(1, 1.9, 1.1 + 1.9, 0.1, 1.0)], 1.9, None) is LockState.COASTING  # for good
+    # the target, found again as a new track where they would have walked to, takes over
+    found = [_track(1, 2.0, 1.1 + 2.0, 0.1, 1.0), _track(8, 2.0, 2.0 + 2.0, 0.0, 1.0)]
+    assert lock.update(found, 2.0, None) is LockState.LOCKED and lock.target_id == 8
+
+
+def test_the_targets_track_measured_again_where_the_target_would_be_is_kept() -> None:
+    lock = TargetLock(LockConfig(), target_id=1)
+    _walk_with_a_follower(lock)
+    for k in range(11, 18):
+        t = 0.1 * k
+        lock.update([_track(1, t, 2.0 + 1.0, 0.0, 0.3, coasting=True)], t, None)
+    assert lock.update([_track(1, 1.8, 2.0 + 1.8, 0.0, 1.0)], 1.8, None) is LockState.LOCKED
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
+# Rule 7: a target's track that speeds up has not stopped
+
+
+def test_a_newborn_where_a_slow_reference_predicts_does_not_take_the_lock_from_a_target_speeding_up() -> None:
+    lock = TargetLock(LockConfig())
+    for k in range(41):
+        t = 0.1 * k
+        # the target sets off at 0.6 m/s (its track's velocity lagging) and walks at 1.5 m/s from t = 1 s
+        x = 1.0 + 0.6 * t if t < 1.0 else 1.6 + 1.5 * (t - 1.0)
+        tracks = [_track(1, t, x, 0.0, 0.6 if t < 1.0 else 1.5)]
+        if t >= 1.5:  # someone walks at 0.6 m/s where the reference (t = 0.5 s) predicts the target
+            tracks.append(_track(2, t, 1.3 + 0.6 * (t - 0.5), 0.2, 0.6))
+        lock.update(tracks, t, None)
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+
+
+def test_a_new_track_with_a_nan_velocity_never_takes_over() -> None:
+    lock = TargetLock(LockConfig())
+    _lose_a_walker(lock)
+    broken = _track(6, 1.3, _predicted_x(2.0, 1.0, 0.3), 0.0, math.nan, 0.0)
+    assert lock.update([broken], 1.3, Pose2D(0.0, 0.0, 0.0)) is LockState.COASTING
+    assert lock.target_id == 1 and lock.reacquisitions == 0
+    fresh = TargetLock(LockConfig())
+    assert fresh.update([_track(1, 0.0, 4.0, 0.0, math.nan, 0.0)], 0.0, None) is LockState.NONE

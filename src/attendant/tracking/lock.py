@@ -6,9 +6,19 @@ tests in ``tests/tracking/test_tracking_lock.py``):
 
 1. **Acquire** (no target yet): the track with the id the caller asked for (``COASTING``
    if it coasts), else the nearest measured track in front of the robot, within
-   ``acquire_max_distance_m`` and ``acquire_half_angle_rad`` of its heading: ``LOCKED``.
-   No such track: ``NONE``.
-2. **Keep**: the target's track is measured in this scan: ``LOCKED`` on it.
+   ``acquire_max_distance_m`` and ``acquire_half_angle_rad`` of its heading (the *cone*):
+   ``LOCKED``. Before the first lock ever, when no one is in the cone (a robot whose stack
+   came up after the person had walked on), the nearest measured track within
+   ``first_acquire_max_distance_m`` and ``first_acquire_half_angle_rad`` that *walks away*
+   (followed for ``settled_after_s``, at ``first_acquire_min_speed_mps`` or faster, its
+   velocity pointing away from the robot: someone walking towards or past the robot is a
+   passer-by, not the person it was started for) is acquired instead. No such track:
+   ``NONE``. :attr:`TargetLock.acquired_by` says which rule acquired, and the acquisition
+   is logged (logger ``attendant.lock``).
+2. **Keep**: the target's track is measured in this scan: ``LOCKED`` on it, unless it went
+   unmeasured for ``resume_check_after_s`` or longer and now fails rule 3g or 3h (the
+   tracker gave it the legs of someone who hid the target): the lock then disowns it (it is
+   someone else from now on) and goes on by rules 3 to 5.
 3. **Re-acquire** (the target's track coasts or is gone): a track takes over, ``LOCKED``
    and counted in ``reacquisitions``, if it is
 
@@ -16,19 +26,37 @@ tests in ``tests/tracking/test_tracking_lock.py``):
       bystander the tracker already knew);
    b. measured in this scan;
    c. within ``reacquire_radius_m + reacquire_speed_mps * t`` (at most
-      ``reacquire_max_radius_m``) of the predicted position, ``t`` the time since the
-      target's track was last measured;
-   d. within ``reacquire_max_speed_change_mps`` of the predicted velocity (the
-      prediction's velocity decays, so a target that stopped or sat down while hidden is
-      found);
+      ``reacquire_max_radius_m``) of the target's position predicted *for that track*,
+      ``t`` the time since the target's track was last measured: from the last measured
+      state, between where the target would be had they stopped (the velocity decaying
+      with time constant ``coast_velocity_time_s``) and had they walked on at the same
+      velocity, in proportion to the track's own speed along that velocity (a track still
+      walking as the target did is looked for where the target would have walked to; one
+      standing, where they would have stopped);
+   d. within ``reacquire_max_speed_change_mps`` of the velocity predicted for it the same
+      way (so a target that stopped or sat down while hidden is found, and one that walked
+      on too); and, when the target last walked (``still_speed_mps`` or faster), moving
+      across that direction at most at ``reacquire_max_lateral_mps`` and not back against
+      it faster than ``still_speed_mps`` (people leaving through a side door, or walking
+      back past the robot, are not the target walking on or standing);
    e. no nearer to where a standing person stood when the target was lost than to the
       predicted position (that person's track dropped and born again; standing as in
       rule 6);
    f. unambiguous: every other candidate is at least ``reacquire_ambiguity_ratio`` times
-      as far from the prediction (distances below 0.1 m count as 0.1 m).
+      as far from the prediction (distances below 0.1 m count as 0.1 m);
+   g. no nearer to where someone else would be, predicted the same way from their last
+      measured state, than to the target's prediction, for everyone whose track has not been
+      measured since (for up to ``reacquire_other_memory_s``): the people who hid the target
+      are near it, and their tracks drop and are born again too;
+   h. not in the way: not nearer to the robot, by ``reacquire_shadow_margin_m`` or more, than
+      the target's prediction while within ``reacquire_shadow_width_m`` of the line of sight
+      from the robot to it. Whoever stands there hides the target (had the target been there,
+      they would have been seen); with ``robot_pose`` unknown the robot is at the origin.
 
-   The prediction is the tracker's coasting track while it exists, else the last measured
-   state extrapolated with its velocity decaying with time constant ``coast_velocity_time_s``.
+   The candidates are matched against the prediction made for each of them (3c); the
+   lock's estimate while no one takes over (rules 4 and 5) is the tracker's coasting track
+   while it exists, else the last measured state extrapolated with its velocity decaying
+   with time constant ``coast_velocity_time_s``.
 4. **Coast**: no take-over, and the target's track was last measured at most
    ``lost_after_s`` ago, or ``still_lost_after_s`` if it was then slower than
    ``still_speed_mps`` (a seated person's legs under a bench or in the robot's near field
@@ -54,8 +82,10 @@ and the target walks on as a new track or as the other's):
    reference's constant-velocity prediction, and within ``identity_watch_radius_m`` of it;
    its velocity is within ``identity_speed_change_mps`` of the reference's (a newborn's:
    plus two standard deviations of its velocity estimate) while the target's track's
-   differs by more than that; and the target's track has lost the reference velocity by
-   at least ``identity_stop_change_mps`` (a newborn watched) or is within
+   differs by more than that; and the target's track has lost the reference's walk, its
+   speed along the reference's direction at least ``identity_stop_change_mps`` below the
+   reference's speed (a newborn watched; a target's track speeding up, as when the
+   reference was taken while they set off, has lost nothing), or is within
    ``identity_swap_radius_m`` of where the watched one stood when it came near (a
    standing one watched: the two swapped places).
 8. **Swap, hidden bystander** (no motion needed): the target walks in front of someone
@@ -79,6 +109,7 @@ and the target walks on as a new track or as the other's):
 
 from __future__ import annotations
 
+import logging
 import math
 from collections import deque
 from collections.abc import Sequence
@@ -87,8 +118,14 @@ from dataclasses import dataclass, replace
 from attendant.types import LockState, Pose2D, Track
 from attendant.validation import require_non_negative, require_positive
 
+LOG = logging.getLogger("attendant.lock")
+
 _XY = tuple[float, float]
 """A position ``(x_m, y_m)`` in the tracks' frame."""
+
+ACQUIRED_BY = ("requested", "cone", "walking_away")
+"""What :attr:`TargetLock.acquired_by` can say: the id asked for, the person in the cone, or
+(before the first lock, no one in the cone) the nearest person walking away in front (rule 1)."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +134,9 @@ class LockConfig:
 
     acquire_max_distance_m: float = 3.0
     acquire_half_angle_rad: float = math.radians(35.0)
+    first_acquire_max_distance_m: float = 6.0
+    first_acquire_half_angle_rad: float = math.radians(90.0)
+    first_acquire_min_speed_mps: float = 0.5
     lost_after_s: float = 2.5
     still_lost_after_s: float = 60.0
     settled_after_s: float = 0.5
@@ -106,6 +146,11 @@ class LockConfig:
     reacquire_max_radius_m: float = 3.0
     reacquire_max_speed_change_mps: float = 1.2
     reacquire_ambiguity_ratio: float = 1.5
+    reacquire_max_lateral_mps: float = 0.5
+    reacquire_other_memory_s: float = 3.0
+    reacquire_shadow_margin_m: float = 0.5
+    reacquire_shadow_width_m: float = 0.6
+    resume_check_after_s: float = 0.5
     still_speed_mps: float = 0.3
     identity_watch_radius_m: float = 1.2
     identity_lookback_s: float = 1.0
@@ -117,10 +162,17 @@ class LockConfig:
     identity_updates: int = 3
 
     def __post_init__(self) -> None:
+        if not self.first_acquire_half_angle_rad <= math.pi / 2.0:
+            raise ValueError(
+                f"first_acquire_half_angle_rad must be at most pi/2 (in front), got {self.first_acquire_half_angle_rad}"
+            )
         require_positive(
             self,
             "acquire_max_distance_m",
             "acquire_half_angle_rad",
+            "first_acquire_max_distance_m",
+            "first_acquire_half_angle_rad",
+            "first_acquire_min_speed_mps",
             "lost_after_s",
             "still_lost_after_s",
             "settled_after_s",
@@ -128,6 +180,11 @@ class LockConfig:
             "reacquire_radius_m",
             "reacquire_max_radius_m",
             "reacquire_max_speed_change_mps",
+            "reacquire_max_lateral_mps",
+            "reacquire_other_memory_s",
+            "reacquire_shadow_margin_m",
+            "reacquire_shadow_width_m",
+            "resume_check_after_s",
             "still_speed_mps",
             "identity_watch_radius_m",
             "identity_lookback_s",
@@ -180,6 +237,30 @@ class _Watch:
     evidence: int = 0
 
 
+def predicted_for(last: Track, track: Track, stamp_s: float, tau_s: float) -> tuple[float, float, float, float]:
+    """Where the person last measured as ``last`` would be at ``stamp_s`` if they are ``track`` (rule 3c).
+
+    Between the stopping prediction (velocity decaying with time constant ``tau_s``) and
+    walking on at ``last``'s velocity, in proportion ``r`` to ``track``'s speed along that
+    velocity over ``last``'s speed (clipped to [0, 1]); the velocity predicted is ``last``'s
+    scaled by the larger of ``r`` and the decay. Returns ``(x_m, y_m, vx_mps, vy_mps)``.
+    """
+    dt = max(0.0, stamp_s - last.stamp_s)
+    decay = math.exp(-dt / tau_s)
+    speed = last.speed_mps
+    r = 0.0
+    if speed > 1e-6:
+        r = min(1.0, max(0.0, (track.vx_mps * last.vx_mps + track.vy_mps * last.vy_mps) / (speed * speed)))
+    travel = tau_s * (1.0 - decay) + r * (dt - tau_s * (1.0 - decay))
+    scale = max(r, decay)
+    return (
+        last.x_m + last.vx_mps * travel,
+        last.y_m + last.vy_mps * travel,
+        last.vx_mps * scale,
+        last.vy_mps * scale,
+    )
+
+
 class TargetLock:
     """Keeps one person locked as the target across the tracker's updates (rules: module docstring).
 
@@ -193,6 +274,7 @@ class TargetLock:
         self._requested_id = target_id
         self._target_id: int | None = None
         self._state = LockState.NONE
+        self._acquired_by: str | None = None
         self._last: Track | None = None  # the target's last measured track
         self._estimate: Track | None = None
         self._loss: _Loss | None = None  # set while the target's track is unmeasured
@@ -202,11 +284,19 @@ class TargetLock:
         self._history: deque[Track] = deque()  # the target's recent measured tracks
         self._watches: list[_Watch] = []
         self._standing_spots: dict[int, tuple[float, float, float]] = {}  # id -> (x_m, y_m, last stamp_s)
+        self._others: dict[int, Track] = {}  # everyone else's last measured track (rule 3g)
+        self._disowned: set[int] = set()  # tracks the lock found on someone else (rule 2)
+        self._robot_xy: _XY = (0.0, 0.0)  # the robot's position in this update (rule 3h)
 
     @property
     def target_id(self) -> int | None:
         """Track id of the target (``None`` before acquisition)."""
         return self._target_id
+
+    @property
+    def acquired_by(self) -> str | None:
+        """Which part of rule 1 acquired the target (one of :data:`ACQUIRED_BY`; ``None`` before)."""
+        return self._acquired_by
 
     @property
     def state(self) -> LockState:
@@ -236,20 +326,41 @@ class TargetLock:
         """
         by_id = {t.track_id: t for t in tracks}
         self._first_seen_s = {i: self._first_seen_s.get(i, stamp_s) for i in by_id}
+        self._robot_xy = (robot_pose.x_m, robot_pose.y_m) if robot_pose is not None else (0.0, 0.0)
         if self._target_id is None:
-            chosen = self._acquire(tracks, robot_pose)  # rule 1
+            chosen = self._acquire(tracks, robot_pose, stamp_s)  # rule 1
             if chosen is not None:
                 self._follow(chosen)
+                self._log_acquired(chosen, robot_pose)
         else:
-            own = by_id.get(self._target_id)
-            if own is not None and not own.coasting:
+            own = self._own(by_id)
+            if own is not None and not own.coasting and self._resumes(own, by_id, stamp_s):
                 self._follow(own)  # rule 2
             else:
-                self._bridge(own, tracks, stamp_s)  # rules 3 to 5
+                self._bridge(self._own(by_id), tracks, stamp_s)  # rules 3 to 5
             self._check_identity(by_id, stamp_s)  # rules 6 to 9
         self._remember_standing(tracks, stamp_s)
+        self._remember_others(tracks, stamp_s)
         self._known_ids.update(by_id)
         return self._state
+
+    def _own(self, by_id: dict[int, Track]) -> Track | None:
+        """The target's track in this update (``None``: gone, or disowned by rule 2)."""
+        if self._target_id is None or self._target_id in self._disowned:
+            return None
+        return by_id.get(self._target_id)
+
+    def _resumes(self, own: Track, by_id: dict[int, Track], stamp_s: float) -> bool:
+        """Rule 2: whether the target's measured track ``own`` is still the target (else it is disowned)."""
+        last = self._last
+        if self._loss is None or last is None or stamp_s - last.stamp_s < self.config.resume_check_after_s:
+            return True
+        px, py, _, _ = predicted_for(last, own, stamp_s, self.config.coast_velocity_time_s)
+        if self._explained_by_other(own, stamp_s, by_id) or self._in_the_way(own, (px, py)):
+            self._disowned.add(own.track_id)
+            LOG.info("track %d is measured again where someone else would be: the lock disowns it", own.track_id)
+            return False
+        return True
 
     def _follow(self, track: Track) -> None:
         self._target_id = track.track_id
@@ -279,27 +390,73 @@ class TargetLock:
         horizon = self.config.identity_check_s[1]
         self._standing_spots = {i: v for i, v in self._standing_spots.items() if stamp_s - v[2] <= horizon}
 
+    def _remember_others(self, tracks: Sequence[Track], stamp_s: float) -> None:
+        """Keep everyone else's last measured track for ``reacquire_other_memory_s`` (rule 3g)."""
+        for t in tracks:
+            if not t.coasting and (t.track_id != self._target_id or t.track_id in self._disowned):
+                self._others[t.track_id] = t
+        if self._target_id is not None and self._target_id not in self._disowned:
+            self._others.pop(self._target_id, None)  # a track that took over is the target, not someone else
+        horizon = self.config.reacquire_other_memory_s
+        self._others = {i: t for i, t in self._others.items() if stamp_s - t.stamp_s <= horizon}
+
     # Rule 1
 
-    def _acquire(self, tracks: Sequence[Track], robot_pose: Pose2D | None) -> Track | None:
+    def _acquire(self, tracks: Sequence[Track], robot_pose: Pose2D | None, stamp_s: float) -> Track | None:
         cfg = self.config
         if self._requested_id is not None:
-            return next((t for t in tracks if t.track_id == self._requested_id), None)
+            requested = next((t for t in tracks if t.track_id == self._requested_id), None)
+            self._acquired_by = "requested" if requested is not None else None
+            return requested
         to_robot = robot_pose.inverse() if robot_pose is not None else Pose2D(0.0, 0.0, 0.0)
-        best: Track | None = None
-        best_d = math.inf
+        cone: list[tuple[float, Track]] = []
+        walking: list[tuple[float, Track]] = []
         for t in tracks:
             if t.coasting:
                 continue
             local = to_robot.compose(Pose2D(t.x_m, t.y_m))
             d = math.hypot(local.x_m, local.y_m)
-            if local.x_m <= 0.0 or d > cfg.acquire_max_distance_m:
+            if local.x_m <= 0.0:
                 continue
-            if abs(math.atan2(local.y_m, local.x_m)) > cfg.acquire_half_angle_rad:
-                continue
-            if d < best_d:
-                best, best_d = t, d
-        return best
+            bearing = abs(math.atan2(local.y_m, local.x_m))
+            if d <= cfg.acquire_max_distance_m and bearing <= cfg.acquire_half_angle_rad:
+                cone.append((d, t))
+            elif (
+                d <= cfg.first_acquire_max_distance_m
+                and bearing <= cfg.first_acquire_half_angle_rad
+                and self._walks_away(t, robot_pose, stamp_s)
+            ):
+                walking.append((d, t))
+        if cone:
+            self._acquired_by = "cone"
+            return min(cone, key=lambda c: c[0])[1]
+        if walking:
+            self._acquired_by = "walking_away"
+            return min(walking, key=lambda c: c[0])[1]
+        return None
+
+    def _walks_away(self, track: Track, robot_pose: Pose2D | None, stamp_s: float) -> bool:
+        """Whether ``track`` walks away from the robot at ``robot_pose`` (``None``: the origin) (rule 1)."""
+        cfg = self.config
+        if stamp_s - self._first_seen_s.get(track.track_id, stamp_s) < cfg.settled_after_s:
+            return False  # a newborn's velocity is its prior, not a measurement
+        if not track.speed_mps >= cfg.first_acquire_min_speed_mps:
+            return False
+        rx, ry = (robot_pose.x_m, robot_pose.y_m) if robot_pose is not None else (0.0, 0.0)
+        away = track.vx_mps * (track.x_m - rx) + track.vy_mps * (track.y_m - ry)  # velocity . offset from the robot
+        return away > 0.0
+
+    def _log_acquired(self, track: Track, robot_pose: Pose2D | None) -> None:
+        to_robot = robot_pose.inverse() if robot_pose is not None else Pose2D(0.0, 0.0, 0.0)
+        local = to_robot.compose(Pose2D(track.x_m, track.y_m))
+        LOG.info(
+            "target acquired (%s): track %d at %.1f m, %.0f deg from the robot's heading, walking %.1f m/s",
+            self._acquired_by,
+            track.track_id,
+            math.hypot(local.x_m, local.y_m),
+            math.degrees(math.atan2(local.y_m, local.x_m)),
+            track.speed_mps,
+        )
 
     # Rules 3 to 5
 
@@ -349,15 +506,21 @@ class TargetLock:
             return None
         elapsed = max(0.0, stamp_s - last.stamp_s)
         radius = min(cfg.reacquire_max_radius_m, cfg.reacquire_radius_m + cfg.reacquire_speed_mps * elapsed)
+        by_id = {t.track_id: t for t in tracks}
         candidates: list[tuple[float, Track]] = []
         for t in tracks:
             if t.track_id in loss.known_ids or t.coasting:  # 3a, 3b
                 continue
-            d = math.hypot(t.x_m - predicted.x_m, t.y_m - predicted.y_m)
-            dv = math.hypot(t.vx_mps - predicted.vx_mps, t.vy_mps - predicted.vy_mps)
+            px, py, pvx, pvy = predicted_for(last, t, stamp_s, cfg.coast_velocity_time_s)
+            d = math.hypot(t.x_m - px, t.y_m - py)
+            dv = math.hypot(t.vx_mps - pvx, t.vy_mps - pvy)
             if any(math.hypot(t.x_m - x, t.y_m - y) < d for x, y in loss.standing_xy_m):  # 3e
                 continue
-            if d <= radius and dv <= cfg.reacquire_max_speed_change_mps:  # 3c, 3d
+            if not (d <= radius and dv <= cfg.reacquire_max_speed_change_mps) or self._turned_off(
+                t
+            ):  # 3c, 3d (NaN: no)
+                continue
+            if not self._explained_by_other(t, stamp_s, by_id) and not self._in_the_way(t, (px, py)):  # 3g, 3h
                 candidates.append((d, t))
         if not candidates:
             return None
@@ -366,12 +529,52 @@ class TargetLock:
             return None  # 3f
         return candidates[0][1]
 
+    def _turned_off(self, track: Track) -> bool:
+        """Rule 3d: ``track`` moves across, or back against, the direction the target last walked in."""
+        cfg, last = self.config, self._last
+        if last is None or last.speed_mps < cfg.still_speed_mps:
+            return False
+        ux, uy = last.vx_mps / last.speed_mps, last.vy_mps / last.speed_mps
+        along = track.vx_mps * ux + track.vy_mps * uy
+        across = abs(track.vy_mps * ux - track.vx_mps * uy)
+        return not (across <= cfg.reacquire_max_lateral_mps and along >= -cfg.still_speed_mps)  # NaN: turned off
+
+    def _in_the_way(self, track: Track, predicted_xy: _XY) -> bool:
+        """Rule 3h: ``track`` stands between the robot and the target's predicted position ``predicted_xy``."""
+        cfg = self.config
+        rx, ry = self._robot_xy
+        ux, uy = predicted_xy[0] - rx, predicted_xy[1] - ry
+        reach = math.hypot(ux, uy)
+        if reach < 1e-6:
+            return False
+        ux, uy = ux / reach, uy / reach
+        along = (track.x_m - rx) * ux + (track.y_m - ry) * uy
+        across = abs(-(track.x_m - rx) * uy + (track.y_m - ry) * ux)
+        return bool(0.0 < along <= reach - cfg.reacquire_shadow_margin_m and across <= cfg.reacquire_shadow_width_m)
+
+    def _explained_by_other(self, track: Track, stamp_s: float, by_id: dict[int, Track]) -> bool:
+        """Rule 3g: ``track`` is nearer to where someone unmeasured since would be than to where the target would be."""
+        last = self._last
+        if last is None:
+            return False
+        tau = self.config.coast_velocity_time_s
+        px, py, _, _ = predicted_for(last, track, stamp_s, tau)
+        d_target = math.hypot(track.x_m - px, track.y_m - py)
+        for other_id, other in self._others.items():
+            now = by_id.get(other_id)
+            if other_id == track.track_id or (now is not None and not now.coasting):
+                continue  # that person is the track itself, or measured elsewhere now
+            ox, oy, _, _ = predicted_for(other, track, stamp_s, tau)
+            if math.hypot(track.x_m - ox, track.y_m - oy) < d_target:
+                return True
+        return False
+
     # Rules 6 to 9
 
     def _check_identity(self, by_id: dict[int, Track], stamp_s: float) -> None:
         """Watch tracks that come near the target; move the lock when the tracker swapped identities."""
         cfg = self.config
-        target = by_id.get(self._target_id) if self._target_id is not None else None
+        target = self._own(by_id)
         if target is not None and not target.coasting:
             self._history.append(target)
         while self._history and stamp_s - self._history[0].stamp_s > cfg.identity_lookback_s + cfg.identity_check_s[1]:
@@ -460,7 +663,8 @@ class TargetLock:
             return False
         if dv_target <= cfg.identity_speed_change_mps or d_other > cfg.identity_watch_radius_m:
             return False
-        if watch.newborn:
-            return dv_target >= cfg.identity_stop_change_mps
+        if watch.newborn:  # the target's track lost the reference's walk: slower along it (not faster) by that much
+            along = (target.vx_mps * ref.vx_mps + target.vy_mps * ref.vy_mps) / max(ref.speed_mps, 1e-6)
+            return ref.speed_mps - along >= cfg.identity_stop_change_mps
         sx, sy = watch.other_xy_m
         return math.hypot(target.x_m - sx, target.y_m - sy) <= cfg.identity_swap_radius_m
