@@ -7,7 +7,7 @@ import pytest
 from nav_test_maps import room
 
 from attendant.navigation.arrival_field import ArrivalFieldConfig, arrival_time_field, clearance_speed
-from attendant.navigation.errors import EmptyMapError, GoalInCollision, GoalOffMap
+from attendant.navigation.errors import EmptyMapError, GoalEnclosed, GoalInCollision, GoalOffMap, PlanningError
 from attendant.world.grid import OccupancyGrid
 
 
@@ -78,3 +78,16 @@ def test_typed_errors() -> None:
     unknown = OccupancyGrid(np.full((20, 20), -1, dtype=np.int8), 0.05)
     with pytest.raises(EmptyMapError):
         arrival_time_field(unknown, np.array([0.5, 0.5]), cfg)
+
+
+def test_a_goal_walled_in_at_the_fields_cells_is_a_planning_error_not_a_crash(monkeypatch: pytest.MonkeyPatch) -> None:
+    """scikit-fmm refuses a level set with no zero contour (every cell next to the goal masked): a PlanningError."""
+    import attendant.navigation.arrival_field as field
+
+    def no_contour(*_: object, **__: object) -> None:
+        raise ValueError("the array phi contains no zero contour (no zero level set)")
+
+    monkeypatch.setattr(field.skfmm, "travel_time", no_contour)
+    with pytest.raises(GoalEnclosed, match=r"walled in .*no zero contour") as caught:
+        arrival_time_field(room(), np.array([2.0, 2.0]), ArrivalFieldConfig())
+    assert isinstance(caught.value, PlanningError)  # the loop holds the robot still on any PlanningError

@@ -18,6 +18,7 @@ from attendant.navigation.collision import CollisionChecker, PredictedPerson
 from attendant.navigation.controller import ControllerConfig, ControlOutput, TrajectoryController
 from attendant.navigation.errors import (
     EmptyMapError,
+    GoalEnclosed,
     GoalInCollision,
     GoalOffMap,
     LocalizationError,
@@ -39,6 +40,7 @@ __all__ = [
     "ControlOutput",
     "ControllerConfig",
     "EmptyMapError",
+    "GoalEnclosed",
     "GoalInCollision",
     "GoalOffMap",
     "KinodynamicPlanner",

@@ -23,7 +23,7 @@ import numpy as np
 import skfmm
 from numpy.typing import NDArray
 
-from attendant.navigation.errors import EmptyMapError, GoalInCollision, GoalOffMap
+from attendant.navigation.errors import EmptyMapError, GoalEnclosed, GoalInCollision, GoalOffMap
 from attendant.types import FloatArray
 from attendant.world.grid import OccupancyGrid
 
@@ -196,7 +196,8 @@ def arrival_time_field(grid: OccupancyGrid, goal_xy_m: FloatArray, cfg: ArrivalF
 
     The zero level set is a circle of one cell radius around the goal, so the
     field is sub-cell accurate: in free space ``time_s == distance / max_speed``.
-    Raises :class:`EmptyMapError`, :class:`GoalOffMap` or :class:`GoalInCollision`.
+    Raises :class:`EmptyMapError`, :class:`GoalOffMap`, :class:`GoalInCollision` or
+    :class:`GoalEnclosed`.
     """
     goal = np.asarray(goal_xy_m, dtype=np.float64).reshape(2)
     check_goal(grid, goal, cfg.robot_radius_m)
@@ -217,7 +218,12 @@ def arrival_time_field(grid: OccupancyGrid, goal_xy_m: FloatArray, cfg: ArrivalF
     phi = np.ma.MaskedArray(dist - seed_radius, mask=impassable & ~near_goal)
     fmm_speed = np.where(impassable, cfg.max_speed_mps * cfg.min_speed_fraction, speed)
     goal_speed = float(clearance_speed(grid.clearance_m(goal.reshape(1, 2)), cfg)[0])
-    travel = skfmm.travel_time(phi, fmm_speed, dx=res, order=cfg.fmm_order)
+    try:
+        travel = skfmm.travel_time(phi, fmm_speed, dx=res, order=cfg.fmm_order)
+    except ValueError as exc:  # scikit-fmm: "the array phi contains no zero contour" (every neighbour masked)
+        raise GoalEnclosed(
+            f"goal ({goal[0]:.2f}, {goal[1]:.2f}) m is walled in at the field's {res:.2f} m cells: {exc}"
+        ) from None
     from_seed = np.ma.filled(np.ma.masked_invalid(travel), np.inf).astype(np.float64)
     time_s = np.where(near_goal, dist / goal_speed, np.abs(from_seed) + seed_radius / goal_speed)
     time_s[impassable & ~near_goal] = np.inf

@@ -45,6 +45,10 @@ class GoalInCollision(PlanningError):
     """The goal is inside an obstacle, or closer to one than the robot's radius."""
 
 
+class GoalEnclosed(PlanningError):
+    """The goal is free but walled in: no free cell next to it to march the arrival times from."""
+
+
 class StartInCollision(PlanningError):
     """The robot's current position is inside an obstacle or a (predicted) person."""
 

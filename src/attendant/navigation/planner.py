@@ -57,7 +57,7 @@ import numpy as np
 
 from attendant.navigation.arrival_field import ArrivalField, arrival_time_field
 from attendant.navigation.collision import CollisionChecker, PredictedPerson
-from attendant.navigation.errors import NoPathFound, StartInCollision
+from attendant.navigation.errors import GoalEnclosed, NoPathFound, StartInCollision
 from attendant.navigation.planner_config import PlannerConfig
 from attendant.navigation.planner_refinement import (
     pull_polyline,
@@ -162,11 +162,20 @@ class KinodynamicPlanner:
             for p in keep:
                 mask |= np.hypot(cells[:, 0] - p.x_m, cells[:, 1] - p.y_m) <= p.radius_m + cfg.person_margin_m
             marked = grid.with_occupied(mask.reshape(grid.data.shape))
-        f = arrival_time_field(marked, goal, cfg.field_config())
-        if keep and start_xy_m is not None and not np.isfinite(f.time_at(np.reshape(start_xy_m, (1, 2)))[0]):
+        fresh: ArrivalField | None
+        try:
+            fresh = arrival_time_field(marked, goal, cfg.field_config())
+        except GoalEnclosed:
+            if not keep:
+                raise
+            fresh = None  # the people's discs wall the goal in: the field without them, as below
+        if fresh is None or (
+            keep and start_xy_m is not None and not np.isfinite(fresh.time_at(np.reshape(start_xy_m, (1, 2)))[0])
+        ):
             # The discs close every way through the field; the tree may still find a gap.
             key = ()
-            f = arrival_time_field(grid, goal, cfg.field_config())
+            fresh = arrival_time_field(grid, goal, cfg.field_config())
+        f = fresh
         self._field = f
         self._field_source = grid
         self._field_people = key
