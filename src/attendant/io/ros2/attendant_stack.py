@@ -51,7 +51,9 @@ class AttendantStack:
         cfg = self.attendant.config.lock
         reach = (
             f"the person to attend must stand within {cfg.acquire_max_distance_m:.1f} m and "
-            f"{math.degrees(cfg.acquire_half_angle_rad):.0f} deg of the robot's heading to be locked"
+            f"{math.degrees(cfg.acquire_half_angle_rad):.0f} deg of the robot's heading to be locked, or, "
+            f"before the first lock, walk away from it at {cfg.first_acquire_min_speed_mps:.1f} m/s or more "
+            f"within {cfg.first_acquire_max_distance_m:.1f} m and {math.degrees(cfg.first_acquire_half_angle_rad):.0f} deg"
         )
         pose = report.robot_pose
         measured = [t for t in report.tracks if not t.coasting]
