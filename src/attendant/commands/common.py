@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -224,3 +225,14 @@ def chosen_scenarios(
                 )
         source["scenarios"] = [p.stem for p in paths]
         yield ChosenScenarios(tuple(paths), source)
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` with every float that is not finite made None, through dicts, lists and tuples (JSON has no inf/nan)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    return value

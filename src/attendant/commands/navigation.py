@@ -8,23 +8,12 @@ import math
 import sys
 from typing import Any
 
-from attendant.commands.common import Command, seed
+from attendant.commands.common import Command, jsonable, seed
 from attendant.errors import AttendantError
 
 
-def _jsonable(value: Any) -> Any:
-    """Floats that are not finite become None (JSON has no inf/nan)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    return value
-
-
 def _print(result: dict[str, Any], as_json: bool) -> None:
-    clean = _jsonable(result)
+    clean = jsonable(result)
     if as_json:
         print(json.dumps(clean))
         return

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
-from typing import Any
 
-from attendant.commands.common import Command, positive_int, seed
+from attendant.commands.common import Command, jsonable, positive_int, seed
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 
 
@@ -46,16 +44,6 @@ def _add(parser: argparse.ArgumentParser) -> None:
     add_quiet(parser)
 
 
-def _clean(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    return value
-
-
 def _run(args: argparse.Namespace) -> int:
     from attendant.errors import AttendantError
     from attendant.experiments.safety_bench import SafetyBenchConfig, run_safety_bench
@@ -66,7 +54,7 @@ def _run(args: argparse.Namespace) -> int:
     families = tuple(args.family) if args.family else tuple(FAMILIES)
     cfg = SafetyBenchConfig(args.split, args.per_family, families, args.subjects, args.seed)
     with interrupts(), ProgressBar("trials", args.quiet) as bar:
-        report = _clean(run_safety_bench(cfg, args.out, args.jobs, bar, bar.line))
+        report = jsonable(run_safety_bench(cfg, args.out, args.jobs, bar, bar.line))
     (args.out / "safety.json").write_text(json.dumps(report, indent=1, allow_nan=False) + "\n")
     if args.json:
         print(json.dumps(report, allow_nan=False))

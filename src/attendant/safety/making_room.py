@@ -24,17 +24,15 @@ to the other side is worse).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from attendant.safety.yielding import ClearanceFn, move_clear
 from attendant.types import FloatArray
 from attendant.validation import require_positive
 from attendant.world.furniture import Seat
-
-ClearanceFn = Callable[[FloatArray], FloatArray]
-"""Distance (m) from each point ``(K, 2)`` (map frame) to the nearest obstacle, shape ``(K,)``."""
 
 
 @dataclass(frozen=True)
@@ -116,9 +114,7 @@ def make_room_velocity(
         return 0.0, 0.0
     side = normal if lateral >= 0.0 else -normal
     for fraction in (1.0, 0.75, 0.5, 0.25):
-        end = r + side * needed * fraction
-        pts = r[None, :] + np.linspace(0.0, 1.0, 6)[1:, None] * (end - r)[None, :]
-        if np.all(clearance(pts) >= cfg.min_clearance_m):
+        if move_clear(r, r + side * needed * fraction, clearance, cfg.min_clearance_m):
             speed = min(cfg.max_speed_mps, cfg.gain_per_s * needed * fraction + cfg.base_speed_mps)
             return float(side[0] * speed), float(side[1] * speed)
     return (0.0, 0.0) if abs(lateral) >= cfg.min_lateral_m else None

@@ -237,11 +237,21 @@ def yield_velocity(
     return Yield(0.0, 0.0, i, "a person is coming and there is no way out: stopped", time_s=t_ca)
 
 
+def _steps(start: FloatArray, end: FloatArray) -> FloatArray:
+    """Five points ``(5, 2)`` evenly along the straight move from ``start`` to ``end`` (``end`` included)."""
+    return start[None, :] + np.linspace(0.0, 1.0, 6)[1:, None] * (end - start)[None, :]
+
+
+def move_clear(start: FloatArray, end: FloatArray, clearance: ClearanceFn, min_clearance_m: float) -> bool:
+    """Whether the straight move from ``start`` to ``end`` ``(2,)`` keeps ``min_clearance_m`` from the map (m)."""
+    return bool(np.all(clearance(_steps(start, end)) >= min_clearance_m))
+
+
 def _free(start: FloatArray, end: FloatArray, others: FloatArray, clearance: ClearanceFn, cfg: YieldConfig) -> bool:
     """Whether the straight escape from ``start`` to ``end`` keeps clear of the map and of ``others`` ``(Q, 2)``."""
-    pts = start[None, :] + np.linspace(0.0, 1.0, 6)[1:, None] * (end - start)[None, :]
-    if np.any(clearance(pts) < cfg.robot_radius_m + cfg.margin_m):
+    if not move_clear(start, end, clearance, cfg.robot_radius_m + cfg.margin_m):
         return False
+    pts = _steps(start, end)
     if others.shape[0]:
         d = np.hypot(pts[:, None, 0] - others[None, :, 0], pts[:, None, 1] - others[None, :, 1])
         if np.any(d < cfg.clear_m):
