@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 
@@ -444,13 +445,19 @@ def test_first_lock_takes_the_nearest_walker_going_away_when_no_one_is_in_the_co
         _track(5, 0.0, 10.0, 3.0, 0.0, -1.0),  # behind, walking away
     ]
     assert lock.update(ahead, 0.0, robot) is LockState.NONE  # nobody followed for settled_after_s yet
-    with caplog.at_level("INFO", logger="attendant.lock"):
-        for k in range(1, 7):
-            t = 0.1 * k
-            moved = [
-                _track(p.track_id, t, p.x_m + p.vx_mps * t, p.y_m + p.vy_mps * t, p.vx_mps, p.vy_mps) for p in ahead
-            ]
-            state = lock.update(moved, t, robot)
+    # the handler on the lock's own logger: an earlier test may have stopped "attendant" propagating to the root
+    logger = logging.getLogger("attendant.lock")
+    logger.addHandler(caplog.handler)
+    try:
+        with caplog.at_level("INFO", logger="attendant.lock"):
+            for k in range(1, 7):
+                t = 0.1 * k
+                moved = [
+                    _track(p.track_id, t, p.x_m + p.vx_mps * t, p.y_m + p.vy_mps * t, p.vx_mps, p.vy_mps) for p in ahead
+                ]
+                state = lock.update(moved, t, robot)
+    finally:
+        logger.removeHandler(caplog.handler)
     assert state is LockState.LOCKED and lock.target_id == 2 and lock.acquired_by == "walking_away"
     assert "walking_away" in caplog.text and "track 2" in caplog.text
 
