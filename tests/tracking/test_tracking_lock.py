@@ -445,8 +445,13 @@ def test_first_lock_takes_the_nearest_walker_going_away_when_no_one_is_in_the_co
         _track(5, 0.0, 10.0, 3.0, 0.0, -1.0),  # behind, walking away
     ]
     assert lock.update(ahead, 0.0, robot) is LockState.NONE  # nobody followed for settled_after_s yet
-    # the handler on the lock's own logger: an earlier test may have stopped "attendant" propagating to the root
+    # the handler on the lock's own logger, and the logger enabled: a library configuring logging in an
+    # earlier test (dictConfig disables existing loggers) or one that stops "attendant" propagating
+    # must not empty what this test reads
     logger = logging.getLogger("attendant.lock")
+    was_disabled, floor = logger.disabled, logging.root.manager.disable
+    logger.disabled = False
+    logging.disable(logging.NOTSET)
     logger.addHandler(caplog.handler)
     try:
         with caplog.at_level("INFO", logger="attendant.lock"):
@@ -458,6 +463,8 @@ def test_first_lock_takes_the_nearest_walker_going_away_when_no_one_is_in_the_co
                 state = lock.update(moved, t, robot)
     finally:
         logger.removeHandler(caplog.handler)
+        logger.disabled = was_disabled
+        logging.disable(floor)
     assert state is LockState.LOCKED and lock.target_id == 2 and lock.acquired_by == "walking_away"
     assert "walking_away" in caplog.text and "track 2" in caplog.text
 
