@@ -20,6 +20,7 @@ CASES = [
     (OnlineStaticMapConfig, "decay_time_s"),
     (TrackerConfig, "gate_chi2"),
     (TrackerConfig, "max_coast_s"),
+    (TrackerConfig, "shadow_width_m"),
 ]
 
 
@@ -37,6 +38,15 @@ def test_a_tracker_value_that_must_be_non_negative_is_checked(field: str, value:
         TrackerConfig(**{field: value})
     zero: Any = 0.0
     assert getattr(TrackerConfig(**{field: zero}), field) == 0.0
+
+
+@pytest.mark.parametrize("field", ["shadow_margin_m", "tentative_person_cost"])
+@pytest.mark.parametrize("value", [-0.1, math.nan, math.inf])
+def test_an_optional_tracker_value_is_non_negative_and_finite_or_none(field: str, value: Any) -> None:
+    with pytest.raises(ValueError, match=f"{field} must be >= 0 and finite, or None"):
+        TrackerConfig(**{field: value})
+    off: Any = None
+    assert getattr(TrackerConfig(**{field: off}), field) is None
 
 
 def test_motion_time_constants_may_be_infinite() -> None:

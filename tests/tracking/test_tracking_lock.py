@@ -262,6 +262,22 @@ def test_the_lock_coasts_on_the_trackers_prediction_then_on_its_own() -> None:
     assert (own.vx_mps, own.vy_mps) == pytest.approx((math.exp(-0.5), 0.0))  # the velocity decays
 
 
+def test_the_status_says_at_the_first_unmeasured_update_and_counts_the_time_unseen() -> None:
+    lock = TargetLock(LockConfig(lost_after_s=1.0))
+    assert lock.unseen_s is None and not lock.measured  # before the first lock
+    _lose_a_walker(lock)
+    assert lock.measured and lock.unseen_s == 0.0
+    lock.update([_track(1, 1.1, 2.1, 0.0, 1.0, coasting=True)], 1.1, None)  # the first update without it
+    assert not lock.measured and lock.state is LockState.COASTING
+    assert lock.unseen_s == pytest.approx(0.1)
+    for k in range(12, 22):
+        lock.update([], 0.1 * k, None)
+    assert lock.state is LockState.LOST and not lock.measured
+    assert lock.unseen_s == pytest.approx(1.1)
+    lock.update([_track(1, 2.2, 3.2, 0.0, 1.0)], 2.2, None)
+    assert lock.measured and lock.unseen_s == 0.0
+
+
 # Rule 5: lost
 
 
@@ -515,6 +531,23 @@ def test_a_target_who_walked_on_for_four_seconds_is_found_where_they_walked_to()
     for k in range(11, 50):
         lock.update([], 0.1 * k, None)
     assert lock.update([_track(7, 5.0, 7.1, 0.1)], 5.0, None) is LockState.LOST
+
+
+def test_a_newborn_that_took_over_keeps_the_targets_walk_until_its_own_velocity_settles() -> None:
+    lock = TargetLock(LockConfig())
+    for k in range(11):  # walking at 1.2 m/s along x, measured until t = 1 s (at x = 2.2 m)
+        lock.update([_track(1, 0.1 * k, 1.0 + 0.12 * k, 0.0, 1.2)], 0.1 * k, None)
+    x = _predicted_x(2.2, 1.2, 0.3)
+    # the target's track is gone; a newborn where the target would be takes over, its velocity still its prior (0)
+    lock.update([], 1.1, None)
+    assert lock.update([_track(5, 1.3, x, 0.0, 0.2)], 1.3, None) is LockState.LOCKED and lock.target_id == 5
+    assert lock.update([_track(5, 1.4, x + 0.1, 0.0, 0.3)], 1.4, None) is LockState.LOCKED
+    for k in range(15, 50):  # hidden again, 3.6 s
+        lock.update([], 0.1 * k, None)
+    assert lock.state is LockState.LOST  # a walker: lost after lost_after_s (a stander would still coast)
+    # they walked on: 3.6 s at 1.2 m/s from x + 0.1, beyond the reach of the stopping prediction
+    walked = _track(9, 5.0, x + 0.1 + 1.2 * 3.6, 0.05, 1.15, 0.0)
+    assert lock.update([walked], 5.0, None) is LockState.LOCKED and lock.target_id == 9
 
 
 def test_a_new_track_walking_off_across_the_targets_way_does_not_take_over() -> None:

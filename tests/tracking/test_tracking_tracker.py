@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from attendant.evaluation.tracking.bench import StraightWalker, leg_detections, person_detections
-from attendant.tracking.association import assign, gated_costs
+from attendant.tracking.association import assign, gated_costs, shadowed
 from attendant.tracking.measurements import pair_legs
 from attendant.tracking.static_map import MapBirthFilter
 from attendant.tracking.tracker import PeopleTracker, TrackerConfig
@@ -204,3 +204,48 @@ def test_track_in_a_moving_frame_round_trips() -> None:
     assert np.diag(local.covariance) == pytest.approx([0.04, 0.01, 0.2, 0.1, 0.05])
     back = track_in_frame(local, frame.inverse(), "odom")
     assert (back.x_m, back.y_m, back.vx_mps, back.vy_mps) == pytest.approx((4.0, 2.0, 1.0, 0.5))
+
+
+def _hidden_then_someone_in_front(cfg: TrackerConfig) -> list[list[tuple[int, float, bool]]]:
+    """A person walks away from the sensor (at the origin) at 0.3 m/s to x = 3 m and is hidden from t = 2.1 s;
+    from t = 2.5 s someone stands at x = 2.6 m on the same line of sight, nearer than where the person was last
+    seen, and within the gate of their coasting track. Returns every track ``(id, x_m, coasting)`` after each scan."""
+    tracker = PeopleTracker(cfg)
+    out = []
+    for k in range(36):
+        t = 0.1 * k
+        dets = [Detection(t, "base", 2.4 + 0.3 * t, 0.0, 0.9)] if k <= 20 else []
+        if k >= 25:
+            dets.append(Detection(t, "base", 2.6, 0.05, 0.9))
+        tracker.update(dets, t, None)
+        out.append([(tr.track_id, tr.x_m, tr.coasting) for tr in tracker.all_tracks()])
+    return out
+
+
+def test_a_coasting_track_takes_no_detection_in_its_shadow_and_the_one_there_gets_a_track() -> None:
+    scans = _hidden_then_someone_in_front(TrackerConfig())
+    for tracks in scans[25:]:
+        first = next(tr for tr in tracks if tr[0] == 1)
+        assert first[2] and first[1] > 3.0  # the hidden person's track coasts on where they were
+        assert any(i != 1 and abs(x - 2.64) < 0.1 and not c for i, x, c in tracks)
+    # Without the shadow test the coasting track jumps onto whoever hides the person.
+    old = _hidden_then_someone_in_front(
+        TrackerConfig(shadow_margin_m=None, coasting_blocks_births=True, max_gate_distance_m=0.45)
+    )
+    assert [(i, c) for i, _, c in old[-1]] == [(1, False)] and abs(old[-1][0][1] - 2.64) < 0.1
+
+
+def test_shadowed_is_the_strip_in_front_of_a_coasting_track_on_its_line_of_sight() -> None:
+    tracks = np.array([[4.0, 0.0], [4.0, 0.0]])
+    v = np.array([[1.0, 0.0], [1.0, 0.0]])
+    coast = np.array([1.0, 0.0])  # the second was measured last scan: never shadowed
+    tau = 1.5
+    last_x = 4.0 - 1.0 * tau * math.expm1(1.0 / tau)  # where the first was last measured (about 3.42 m)
+    meas = np.array([[2.0, 0.1], [last_x - 0.25, 0.0], [2.0, 0.6], [5.0, 0.0], [-1.0, 0.0]])
+    shade = shadowed(tracks, v, coast, tau, (0.0, 0.0), meas, 0.3, 0.4)
+    assert shade.shape == (2, 5)
+    # in front, on the line; not within the margin of the last position; not aside, behind, or behind the sensor
+    assert shade[0].tolist() == [True, False, False, False, False]
+    assert not shade[1].any()
+    moved = shadowed(tracks + 10.0, v, coast, tau, (10.0, 10.0), meas + 10.0, 0.3, 0.4)
+    assert (moved == shade).all()  # only positions relative to the sensor count

@@ -8,7 +8,7 @@ while a track coasts). The assignment minimises the
 summed cost over admissible pairs (Hungarian method, ``scipy.optimize.linear_sum_assignment``);
 the cost is ``d2`` or, with ``use_log_det``, the negative log-likelihood ``d2 + ln det S``,
 which stops an uncertain (coasting) track from claiming measurements a confident track
-explains better.
+explains better. :func:`shadowed` keeps a coasting track off the person who hides it.
 """
 
 from __future__ import annotations
@@ -128,3 +128,48 @@ def assign_legs(
             legs = [min(legs, key=lambda j: cost[ti, j])]
         result[ti] = tuple(sorted(legs))
     return result
+
+
+def shadowed(
+    track_xy_m: FloatArray,
+    track_v_mps: FloatArray,
+    coast_s: FloatArray,
+    coast_velocity_time_s: float,
+    sensor_xy_m: tuple[float, float],
+    meas_xy_m: FloatArray,
+    margin_m: float,
+    width_m: float,
+) -> NDArray[np.bool_]:
+    """Which measurements lie in front of a coasting track, where whoever hides it stands, ``(T, D)``.
+
+    A track unseen for ``coast_s`` ``(T,)`` (s; 0: measured last scan, never shadowed) was
+    last measured at about ``x - v tau (exp(coast_s / tau) - 1)``, its prediction ``x``
+    ``(T, 2)`` and velocity ``v`` ``(T, 2)`` (m, m/s) having decayed with time constant
+    ``tau`` = ``coast_velocity_time_s`` since. A measurement ``(D, 2)`` is in its shadow
+    when, seen from ``sensor_xy_m``, it lies within ``width_m`` of the line of sight to the
+    prediction and nearer to the sensor, by ``margin_m`` or more, than each of the
+    prediction, the last measured position, and where the person would be had they walked
+    on at the velocity last measured (someone walking towards the sensor): it is not the
+    person (who stopped, slowed down or walked on) but whoever hides them (m throughout).
+    """
+    t, d = track_xy_m.shape[0], meas_xy_m.shape[0]
+    out = np.zeros((t, d), dtype=bool)
+    coasting = coast_s > 0.0
+    if t == 0 or d == 0 or not coasting.any():
+        return out
+    sx, sy = sensor_xy_m
+    ratio = np.minimum(coast_s, 20.0 * coast_velocity_time_s) / coast_velocity_time_s
+    last = track_xy_m - track_v_mps * (coast_velocity_time_s * np.expm1(ratio))[:, None]
+    walked = last + track_v_mps * (np.exp(ratio) * coast_s)[:, None]  # on at the velocity last measured
+    rel = track_xy_m - np.array([sx, sy])
+    reach = np.hypot(rel[:, 0], rel[:, 1])
+    ref = np.minimum(reach, np.hypot(last[:, 0] - sx, last[:, 1] - sy))
+    ref = np.minimum(ref, np.hypot(walked[:, 0] - sx, walked[:, 1] - sy))
+    ux = rel[:, 0] / np.maximum(reach, 1e-9)
+    uy = rel[:, 1] / np.maximum(reach, 1e-9)
+    mx = meas_xy_m[None, :, 0] - sx
+    my = meas_xy_m[None, :, 1] - sy
+    along = mx * ux[:, None] + my * uy[:, None]
+    across = np.abs(my * ux[:, None] - mx * uy[:, None])
+    out = (along > 0.0) & (along <= (ref - margin_m)[:, None]) & (across <= width_m)
+    return np.asarray(out & (coasting & (reach > 1e-9))[:, None])

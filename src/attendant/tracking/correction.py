@@ -4,8 +4,9 @@ Steps 3 and 4 of :meth:`~attendant.tracking.tracker.PeopleTracker.update`:
 
 - Association in two rounds (confirmed tracks first, then tentative ones): legs go to
   tracks, two at most per track (Hungarian over two slots per track, Mahalanobis gate);
-  person detections go to tracks without legs by global nearest neighbour; torso yaw
-  goes to the nearest track.
+  person detections go to tracks without legs by global nearest neighbour (one
+  assignment over all tracks, tentative ones at a cost ``tentative_person_cost``; or
+  confirmed tracks first when that is ``None``); torso yaw goes to the nearest track.
 - Batched UKF updates of the tracks ``[x_m, y_m, vx_mps, vy_mps, yaw_rad]``: position
   ``(x_m, y_m)``, and torso yaw (rad) when measured (half-turn resolved by the walking
   direction or the current estimate; yaw moves only the yaw estimate); hit and miss
@@ -17,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from attendant.tracking import ukf
-from attendant.tracking.association import assign, assign_legs, gated_costs
+from attendant.tracking.association import assign, assign_legs, gated_costs, shadowed
 from attendant.tracking.existence import kinematic_log_odds, score_log_odds, update_log_odds
 from attendant.tracking.measurements import LegSet, MeasurementSet, resolve_half_turn
 from attendant.tracking.motion import STATE_ANGLES
@@ -57,6 +58,7 @@ def associate_and_update(
     stamp_s: float,
     visible: BoolArray,
     config: TrackerConfig,
+    sensor_xy_m: tuple[float, float] = (0.0, 0.0),
 ) -> tuple[TrackTable, BoolArray, BoolArray]:
     """Associate legs, persons and torso yaw with the ``T`` tracks of ``table`` and update them.
 
@@ -66,6 +68,8 @@ def associate_and_update(
         stamp_s: the scan's stamp (s).
         visible: ``(T,)`` the tracks the sensor could see (a miss lowers only their existence).
         config: the tracker's parameters.
+        sensor_xy_m: where the sensor is (fixed frame, m): a coasting track takes no
+            measurement in its shadow (``config.shadow_margin_m``, :func:`shadowed`).
 
     Returns:
         The updated table and the masks of the persons ``(P,)`` and legs ``(L,)`` that
@@ -86,6 +90,22 @@ def associate_and_update(
         return _missed(table, visible, cfg), used_p, used_l
     pos_xy, pos_cov = table.x[:, 0:2], table.p[:, 0:2, 0:2]
     coast_s = stamp_s - table.last_hit_s
+
+    def unshadowed(meas_xy: FloatArray) -> BoolArray | None:
+        if cfg.shadow_margin_m is None:
+            return None
+        shade = shadowed(
+            pos_xy,
+            table.x[:, 2:4],
+            np.where(table.misses > 0, coast_s, 0.0),
+            cfg.motion.coast_velocity_time_s,
+            sensor_xy_m,
+            meas_xy,
+            cfg.shadow_margin_m,
+            cfg.shadow_width_m,
+        )
+        return np.asarray(~shade)
+
     for round_mask in (table.confirmed, ~table.confirmed) if legs.size else ():
         free = np.flatnonzero(~used_l)
         groups = assign_legs(
@@ -121,7 +141,17 @@ def associate_and_update(
             cfg.max_gate_distance_m + cfg.gate_growth_mps * coast_s,
             cfg.use_log_det_cost,
         )
-        for round_mask in (table.confirmed, ~table.confirmed):
+        clear = unshadowed(persons.xy_m)
+        if clear is not None:
+            ok &= clear
+        if cfg.tentative_person_cost is not None:
+            # one assignment over every track: a tentative track that explains a detection
+            # well wins it from a confirmed track that coasts with a wide prediction
+            cost = cost + np.where(table.confirmed, 0.0, cfg.tentative_person_cost)[:, None]
+            rounds: tuple[BoolArray, ...] = (np.ones(n, dtype=bool),)
+        else:
+            rounds = (table.confirmed, ~table.confirmed)
+        for round_mask in rounds:
             allowed = ok & (round_mask & ~has_pos)[:, None] & ~used_p[None, :]
             t_idx, d_idx = assign(cost, allowed)
             used_p[d_idx] = True

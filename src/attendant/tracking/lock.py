@@ -53,6 +53,11 @@ tests in ``tests/tracking/test_tracking_lock.py``):
       from the robot to it. Whoever stands there hides the target (had the target been there,
       they would have been seen); with ``robot_pose`` unknown the robot is at the origin.
 
+   The target's last measured state is the one these predictions start from; when the
+   lock has just moved to a newborn track (followed for less than ``settled_after_s``),
+   its velocity is still the tracker's prior (at rest), so the state keeps the velocity
+   the target was last measured with until the new track's own has settled.
+
    The candidates are matched against the prediction made for each of them (3c); the
    lock's estimate while no one takes over (rules 4 and 5) is the tracker's coasting track
    while it exists, else the last measured state extrapolated with its velocity decaying
@@ -105,6 +110,13 @@ and the target walks on as a new track or as the other's):
    as the target did); so does a target who walks up to a standing person (no newborn
    nearer where the target was heading); a companion walking beside the target is never
    watched (neither newborn nor standing).
+
+What the lock reports after each update: :attr:`TargetLock.state` is ``LOCKED`` only when
+the target's track was measured in that update (a detection was associated with it), so
+:attr:`TargetLock.measured` (``state is LOCKED``) turns False, and the state ``COASTING``,
+in the first update without a measurement of the target; :attr:`TargetLock.unseen_s` says
+for how long (s) the target has gone unmeasured (0 while ``LOCKED``), and ``LOST`` follows
+after ``lost_after_s``.
 """
 
 from __future__ import annotations
@@ -287,6 +299,8 @@ class TargetLock:
         self._others: dict[int, Track] = {}  # everyone else's last measured track (rule 3g)
         self._disowned: set[int] = set()  # tracks the lock found on someone else (rule 2)
         self._robot_xy: _XY = (0.0, 0.0)  # the robot's position in this update (rule 3h)
+        self._stamp_s: float | None = None  # the last update's stamp (s)
+        self._carried = False  # the last measured state carries an earlier track's velocity (rule 3)
 
     @property
     def target_id(self) -> int | None:
@@ -308,6 +322,28 @@ class TargetLock:
         """How often the lock moved to another track (rules 3, 7 and 8)."""
         return self._handovers
 
+    @property
+    def measured(self) -> bool:
+        """Whether the last update measured the target (state ``LOCKED``): False while ``COASTING`` or ``LOST``.
+
+        It turns False in the first update whose tracks do not measure the target (the
+        tracker's update rate: 10 Hz in the closed loop), so at most one update period
+        after the first scan in which the target was not detected.
+        """
+        return self._state is LockState.LOCKED
+
+    @property
+    def unseen_s(self) -> float | None:
+        """Time (s) from the target's last measurement to the last update: 0 while ``LOCKED``.
+
+        ``None`` before the first lock, or while no track of the target was ever measured
+        (a requested id that only coasted). Grows by the update period every update the
+        target goes unmeasured (``COASTING``, then ``LOST`` after ``lost_after_s``).
+        """
+        if self._stamp_s is None or self._last is None:
+            return None
+        return 0.0 if self._state is LockState.LOCKED else max(0.0, self._stamp_s - self._last.stamp_s)
+
     def target(self) -> Track | None:
         """The target's track, or the lock's prediction of it while it is coasting or lost."""
         return self._estimate
@@ -325,6 +361,7 @@ class TargetLock:
             The new lock state.
         """
         by_id = {t.track_id: t for t in tracks}
+        self._stamp_s = stamp_s
         self._first_seen_s = {i: self._first_seen_s.get(i, stamp_s) for i in by_id}
         self._robot_xy = (robot_pose.x_m, robot_pose.y_m) if robot_pose is not None else (0.0, 0.0)
         if self._target_id is None:
@@ -369,8 +406,23 @@ class TargetLock:
             self._state = LockState.COASTING
         else:
             self._state = LockState.LOCKED
-            self._last = track
+            self._last = self._with_walk(track)
             self._loss = None
+
+    def _with_walk(self, track: Track) -> Track:
+        """``track`` as the target's last measured state: a newborn keeps the velocity the target had (rule 3).
+
+        A track followed for less than ``settled_after_s`` has its prior for a velocity (it starts
+        at rest), not a measurement: taken over from the target's earlier track, it would say the
+        target stood still. Until it is settled, the target's last measured velocity goes on.
+        """
+        prev = self._last
+        settled = track.stamp_s - self._first_seen_s.get(track.track_id, track.stamp_s) >= self.config.settled_after_s
+        if prev is None or settled or (prev.track_id == track.track_id and not self._carried):
+            self._carried = False  # the track's own velocity (the first lock's young track: nothing to carry)
+            return track
+        self._carried = True
+        return replace(track, vx_mps=prev.vx_mps, vy_mps=prev.vy_mps)
 
     def _standing(self, track: Track) -> bool:
         """Whether ``track`` is someone else, measured now, followed for ``settled_after_s`` and standing."""

@@ -179,7 +179,8 @@ class PeopleTracker:
         visible = np.ones(table.size, dtype=bool)
         if visibility is not None and table.size:
             visible = np.asarray(visibility(table.x[:, 0:2]), dtype=bool)
-        table, used_p, used_l = associate_and_update(table, persons, legs, stamp_s, visible, cfg)
+        sensor_xy = (robot_pose.x_m, robot_pose.y_m) if robot_pose is not None else (0.0, 0.0)
+        table, used_p, used_l = associate_and_update(table, persons, legs, stamp_s, visible, cfg, sensor_xy)
         if not (used_l.all() and (used_p.all() or not cfg.person_positions)):
             free_legs = legs.subset(~used_l)
             groups = pair_legs(free_legs.xy_m, cfg.measurement.leg_pair_max_distance_m)
@@ -237,8 +238,9 @@ class PeopleTracker:
         if meas.size == 0:
             return table
         keep = meas.score >= cfg.min_birth_score
-        if table.size and cfg.new_track_min_separation_m > 0.0:
-            d = np.hypot(meas.xy_m[:, None, 0] - table.x[None, :, 0], meas.xy_m[:, None, 1] - table.x[None, :, 1])
+        near = table.x[table.misses == 0] if not cfg.coasting_blocks_births else table.x
+        if near.shape[0] and cfg.new_track_min_separation_m > 0.0:
+            d = np.hypot(meas.xy_m[:, None, 0] - near[None, :, 0], meas.xy_m[:, None, 1] - near[None, :, 1])
             keep &= d.min(axis=1) >= cfg.new_track_min_separation_m
         if self.birth_filter is not None and keep.any():
             keep &= self.birth_filter.allows(meas.xy_m, stamp_s)

@@ -20,7 +20,11 @@ class TrackerConfig:
         motion: process model and noise; measurement: measurement noise, leg pairing.
         sigma: unscented transform scaling.
         gate_chi2: Mahalanobis gate (chi-square, 2 dof; 13.8 is the 99.9 % quantile).
-        max_gate_distance_m: Euclidean cap on an association of a track measured last scan.
+        max_gate_distance_m: Euclidean cap (m) on a person detection's association with a track
+            (plus ``gate_growth_mps`` times the time since it was measured). In simulation a
+            person's own paired detections fell within 0.25 m of their track's prediction (p99
+            0.18 m), but a 0.3 m cap made the re-lock benchmark worse (detections left over
+            became new tracks the lock handed the target to; ``docs/tracking.md``).
         gate_growth_mps: the cap grows by this much per second a track has coasted.
         use_log_det_cost: association cost ``d2 + ln det S`` (else ``d2``).
         leg_spread_std_m: how far a leg strays from its person's centre (std, m), in the
@@ -29,6 +33,22 @@ class TrackerConfig:
         yaw_gate_distance_m: a torso yaw is given to the nearest track within this.
         person_positions: person detections measure position (else only torso yaw; use
             when the same scan's legs are given as leg detections too).
+        tentative_person_cost: person detections are given to all tracks in one assignment,
+            a tentative track paying this much more (dimensionless, in units of the cost
+            ``d2 + ln det S``) than a confirmed one: a bystander's new track keeps their
+            detection from the target's coasting track, whose wide prediction costs more
+            (``ln det S``). ``None``: confirmed tracks are served first, tentative ones from
+            what is left.
+        shadow_margin_m: a coasting track takes no person detection that lies, seen from the sensor
+            (the detections' frame's origin), this much (m) nearer than its prediction, where it
+            was last measured and where it would be had it walked on, within ``shadow_width_m``
+            (m) of its line of sight: that is whoever hides the person
+            (:func:`~attendant.tracking.association.shadowed`).
+            Legs are not tested (a person's near leg lies up to a stride in front of them).
+            ``None``: no such test.
+        coasting_blocks_births: a track that missed this scan keeps new tracks
+            ``new_track_min_separation_m`` away too (else only the measured ones do: a coasting
+            track's prediction drifts, and the person it drifts onto must get their own track).
         confirm_hits: hits that confirm a tentative track.
         tentative_max_misses: consecutive misses that delete a tentative track.
         max_coast_s: a track without a measurement for longer is deleted (occlusions up to
@@ -60,6 +80,10 @@ class TrackerConfig:
     leg_gate_distance_m: float = 0.6
     yaw_gate_distance_m: float = 0.5
     person_positions: bool = True
+    tentative_person_cost: float | None = 2.0
+    shadow_margin_m: float | None = 0.3
+    shadow_width_m: float = 0.4
+    coasting_blocks_births: bool = False
     confirm_hits: int = 3
     tentative_max_misses: int = 1
     max_coast_s: float = 2.5
@@ -85,6 +109,7 @@ class TrackerConfig:
             "leg_spread_std_m",
             "leg_gate_distance_m",
             "yaw_gate_distance_m",
+            "shadow_width_m",
             "max_coast_s",
             "max_position_std_m",
             "init_speed_std_mps",
@@ -93,6 +118,10 @@ class TrackerConfig:
             "max_robot_turn_radps",
         )
         require_non_negative(self, "new_track_min_separation_m", "moving_speed_mps", "gate_growth_mps")
+        for name in ("shadow_margin_m", "tentative_person_cost"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be >= 0 and finite, or None, got {value}")
         if self.confirm_hits < 1 or self.tentative_max_misses < 0 or self.max_tracks < 1:
             raise ValueError("need confirm_hits >= 1, tentative_max_misses >= 0, max_tracks >= 1")
         if not (0.0 <= self.min_birth_score <= 1.0):
