@@ -20,6 +20,7 @@ from attendant.recognition.baselines import ThresholdBaseline
 from attendant.recognition.features import FeatureConfig
 from attendant.recognition.online import RecognizerConfig
 from attendant.recognition.state_machine import StateMachineConfig
+from attendant.recognition.torso_rise import TorsoRiseConfig
 from attendant.system.config import AttendantConfig
 from attendant.types import HumanState, Pose2D
 from attendant.world.furniture import Seat, SeatKind
@@ -99,7 +100,7 @@ def _replay(episode: HardEpisode, machine: StateMachineConfig | None = None) -> 
     att = AttendantConfig()
     frames = episode_features(episode, FeatureConfig())
     return recognised_events(
-        replay(episode, frames, _model(), machine or StateMachineConfig(), att.rising, att.separation)
+        replay(episode, frames, _model(), machine or StateMachineConfig(), TorsoRiseConfig(), att.separation)
     )
 
 
@@ -208,3 +209,19 @@ def test_the_cache_keeps_episodes_and_resimulates_a_changed_scenario(tmp_path, m
     )
     hard_cache.hard_episodes("bench", "train", [0, 1], jobs=1)
     assert made == [0, 1, 2, 0]  # only the scenario that draws differently now
+
+
+def test_a_rise_whose_torso_points_grow_is_seen_by_the_benchmarks_rule_not_the_symmetric_one() -> None:
+    # as the torso comes up into the waist scanners' view its points grow (here by half from the first frame)
+    episode = _episode()
+    col = SCAN_COLUMNS.index("rise_count")
+    episode.scan[:, col] = np.where(episode.stamps_s > 15.05, 60, 40)
+    att = AttendantConfig()
+    frames = episode_features(episode, FeatureConfig())
+
+    def stand_up(rule: TorsoRiseConfig) -> float:
+        found = recognised_events(replay(episode, frames, _model(), StateMachineConfig(), rule, att.separation))
+        return next(s for k, s in found if k == "stand_up")
+
+    assert 15.0 < stand_up(TorsoRiseConfig()) <= 15.6
+    assert stand_up(TorsoRiseConfig(count_growth=0.2)) > 15.6  # the closed loop's 20 % both ways waits for the legs

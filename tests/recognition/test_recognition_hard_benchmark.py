@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -13,10 +16,30 @@ from attendant.recognition.features import TRACK_EXTRAS
 from attendant.recognition.hcrf import HCRF
 from attendant.recognition.online import model_features
 
+SMALL = HardBenchmarkConfig(
+    families=("bench",),
+    heldout=("open_room",),
+    train_count=2,
+    validation_count=1,
+    test_count=1,
+    heldout_count=1,
+    max_train_windows=300,
+    num_hidden=(2,),
+    l2=(1.0,),
+    n_restarts=1,
+    pyhcrf=False,
+)
+"""A benchmark of a few scenarios (its episodes simulated once per module, in a temporary cache)."""
+
 
 @pytest.fixture(scope="module")
-def result_and_order(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, list[tuple[str, str]], HCRF]:
-    cache = tmp_path_factory.mktemp("cache")
+def cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("cache")
+
+
+def _run_small(
+    cache: Path, cfg: HardBenchmarkConfig, model: Path | None = None
+) -> tuple[dict[str, Any], list[tuple[str, str]]]:
     mp = pytest.MonkeyPatch()
     mp.setenv("ATTENDANT_CACHE", str(cache))
     order: list[tuple[str, str]] = []
@@ -27,22 +50,19 @@ def result_and_order(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, li
         return real(cfg, split, families, count, progress, label)
 
     mp.setattr(recognition_hard, "load_split", spy)
-    cfg = HardBenchmarkConfig(
-        families=("bench",),
-        heldout=("open_room",),
-        train_count=2,
-        validation_count=1,
-        test_count=1,
-        heldout_count=1,
-        max_train_windows=300,
-        num_hidden=(2,),
-        l2=(1.0,),
-        n_restarts=1,
-        pyhcrf=False,
-    )
+    try:
+        result = recognition_hard.run_hard_benchmark(cfg, save_model=model)
+    finally:
+        mp.undo()
+    return result, order
+
+
+@pytest.fixture(scope="module")
+def result_and_order(
+    cache: Path, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[dict[str, Any], list[tuple[str, str]], HCRF]:
     path = tmp_path_factory.mktemp("model") / "hcrf.json"
-    result = recognition_hard.run_hard_benchmark(cfg, save_model=path)
-    mp.undo()
+    result, order = _run_small(cache, SMALL, path)
     return result, order, HCRF.load(path)
 
 
@@ -65,6 +85,7 @@ def test_the_result_has_the_issue_keys(result_and_order) -> None:
     assert result["splits"]["validation"]["seeds"] == {"bench": "10000-10000"}
     assert result["splits"]["test"]["seeds"] == {"bench": "20000-20000"}
     assert result["splits"]["heldout"]["seeds"] == {"open_room": "20000-20000"}
+    assert result["scored_on"] == "test"
     assert result["families"] == {"trained": ["bench"], "heldout": ["open_room"]}
     assert "| sit_down |" in hard_markdown(result)
 
@@ -72,6 +93,16 @@ def test_the_result_has_the_issue_keys(result_and_order) -> None:
 def test_the_test_split_is_read_after_every_choice(result_and_order) -> None:
     _, order, _ = result_and_order
     assert order == [("train", "bench"), ("validation", "bench"), ("test", "bench"), ("heldout", "open_room")]
+
+
+def test_a_validation_only_run_reads_neither_the_test_split_nor_the_heldout_family(cache: Path) -> None:
+    result, order = _run_small(cache, replace(SMALL, read_test=False))
+    assert order == [("train", "bench"), ("validation", "bench")]
+    assert result["scored_on"] == "validation" and set(result["splits"]) == {"train", "validation"}
+    assert result["heldout_family_total_f1"] is None
+    assert result["total_f1"] == result["validation_total_f1"]  # the validation split, scored as the test would be
+    for name, row in result["baselines"].items():
+        assert row["predict_one_window_us"] > 0.0, name
 
 
 def test_the_saved_model_is_the_chosen_hcrf_on_track_features(result_and_order) -> None:
@@ -134,3 +165,7 @@ def test_the_chosen_families_reach_the_benchmark(monkeypatch: pytest.MonkeyPatch
         main(["experiment", "recognition", "--benchmark", "hard", "--family", "bench", "--family", "stand_up",
               "--heldout", "waiting_room"])  # fmt: skip
     assert seen[0].families == ("bench", "stand_up") and seen[0].heldout == ("waiting_room",)
+    assert seen[0].read_test
+    with pytest.raises(SystemExit):
+        main(["experiment", "recognition", "--benchmark", "hard", "--no-test"])
+    assert not seen[1].read_test

@@ -28,17 +28,23 @@ from attendant.recognition.trees import TreeWindowModel
 from attendant.types import HumanState, Pose2D, Track
 from attendant.world.furniture import Seat, SeatKind
 
+HCRF_SIT, TREES_SIT, TREES_DISTANCE = 0.9, 0.95, 1.0
+"""The sit thresholds of docs/recognition.md's table of the shipped models."""
+
 BENCH = Seat("bench1", SeatKind.BENCH, Pose2D(5.0, 3.0, -math.pi / 2), width_m=1.5, depth_m=0.45)
 CHAIR = Seat("chair1", SeatKind.CHAIR, Pose2D(1.0, 3.0, -math.pi / 2))
 
 
-def test_the_names_are_the_command_lines_and_the_default_is_the_shipped_hcrf() -> None:
+def test_the_names_are_the_command_lines_and_the_default_is_the_hard_benchmarks_hcrf() -> None:
     assert tuple(RECOGNISERS) == RECOGNISER_NAMES
     default = recogniser_choice(DEFAULT_RECOGNISER)
-    assert default.name == "hcrf" and default.path == rec.default_model_path()
+    assert default.name == "hcrf-hard" and default.file == "hcrf_sit_hard.json"
     base = StateMachineConfig()
-    assert default.state_machine(base) is base  # the shipped model runs in the configured machine, untouched
-    model = default.load()
+    machine = default.state_machine(base)
+    assert machine.max_sit_edge_m < 1.0 and math.isinf(machine.dwell_sit_s)  # the pass-by guard on, the dwell off
+    table1 = RECOGNISERS["hcrf"]
+    assert table1.path == rec.default_model_path() and table1.state_machine(base) == base  # the defaults, its own
+    model = table1.load()
     assert isinstance(model, HCRF) and np.array_equal(model.node_weights_, rec.load_default_model().node_weights_)
     with pytest.raises(ValueError, match="unknown recogniser 'svm': choose one of hcrf, hcrf-hard, trees"):
         recogniser_choice("svm")
@@ -51,21 +57,23 @@ def test_each_model_loads_as_its_kind_and_uses_track_features_only() -> None:
         assert isinstance(model, kinds[name]) and choice.path.is_file()
         names = model_features(model)
         assert names[:3] == FEATURE_NAMES and set(names) <= set(FEATURE_NAMES + TRACK_EXTRAS)
-    assert model_features(RECOGNISERS["trees"].load()) == (*FEATURE_NAMES, "yaw_change_rad", "stopped_s")
+    assert model_features(RECOGNISERS["trees"].load()) == model_features(RECOGNISERS["hcrf-hard"].load())
 
 
 def test_the_hard_models_thresholds_replace_the_configured_ones() -> None:
     base = StateMachineConfig(recognizer=RecognizerConfig(max_gap_s=0.4), start_frames=2)
     trees = RECOGNISERS["trees"].state_machine(base)
-    assert trees.recognizer.sit_threshold == 0.95 and trees.recognizer.max_sit_distance_m == 1.3
+    assert trees.recognizer.sit_threshold == TREES_SIT and trees.recognizer.max_sit_distance_m == TREES_DISTANCE
     assert trees.sit_windows == 2 and isinstance(trees.sit_windows, int) and math.isinf(trees.dwell_sit_s)
     assert (trees.walk_speed_mps, trees.stop_speed_mps, trees.leave_distance_m) == (0.2, 0.15, 0.3)
+    assert trees.stop_mean_speed_mps == 0.08 and trees.max_sit_edge_m == 0.55
     assert trees.recognizer.max_gap_s == 0.4 and trees.start_frames == 2  # the rest is the configuration's
     hard = RECOGNISERS["hcrf-hard"].state_machine(base)
-    assert hard.recognizer.sit_threshold == 0.8 and hard.recognizer.max_sit_distance_m == 1.0
+    assert hard.recognizer.sit_threshold == HCRF_SIT and hard.recognizer.max_sit_distance_m == 1.0
     described = RECOGNISERS["trees"].describe(trees)
     assert described["model"] == "trees_sit_hard.npz" and described["features"][-1] == "stopped_s"
     assert described["state_machine"]["dwell_sit_s"] == "inf" and described["state_machine"]["sit_windows"] == 2
+    assert described["state_machine"]["max_sit_edge_m"] == 0.55
 
 
 def test_a_model_of_another_window_length_is_refused() -> None:

@@ -66,6 +66,12 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--no-pyhcrf", action="store_true", help="hard benchmark: leave out the (slow) pyhcrf peer")
     parser.add_argument(
+        "--no-test",
+        action="store_true",
+        help="hard benchmark: score the validation split in the test's place and read neither the test split nor "
+        "the held-out family (iterations while designing)",
+    )
+    parser.add_argument(
         "--save-trees", type=Path, default=None, help="hard benchmark: write the boosted-trees baseline to this .npz"
     )
     parser.add_argument("--markdown", type=Path, default=None, help="also write the tables as Markdown to this file")
@@ -125,6 +131,7 @@ def _run_hard(args: argparse.Namespace, window: WindowConfig, features: FeatureC
         window=window,
         features=features,
         pyhcrf=not args.no_pyhcrf,
+        read_test=not args.no_test,
     )
     try:
         result = run_hard_benchmark(cfg, progress=_progress, save_model=args.save_model, save_trees=args.save_trees)

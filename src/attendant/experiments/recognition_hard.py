@@ -106,12 +106,12 @@ def _update_us(split: Split, fitted: Fitted, machine: StateMachineConfig, clock:
     return total / max(1, frames) * 1e6
 
 
-def _shipped(validation: Windows) -> Fitted:
-    """The model the attendant ships, as it is, in its shipped state machine (neither refitted nor tuned)."""
+def _table1(validation: Windows) -> Fitted:
+    """The Table I analogue's HCRF (``hcrf_sit.json``), as it is, in its own state machine (neither refitted nor tuned)."""
     model = load_default_model()
     names = model_features(model)
-    extra = {"fit_s": None, "fit_cpu_s": None, "note": "the shipped model and thresholds, not refitted or tuned"}
-    fitted = Fitted("shipped_hcrf", model, names, {"file": default_model_path().name}, 0.0, 0.0, extra=extra)
+    extra = {"fit_s": None, "fit_cpu_s": None, "note": "the Table I model and its thresholds, not refitted or tuned"}
+    fitted = Fitted("table1_hcrf", model, names, {"file": default_model_path().name}, 0.0, 0.0, extra=extra)
     fitted.validation_ap = average_precision(model, validation, names)
     return fitted
 
@@ -153,7 +153,11 @@ def _run(
     save_trees: Path | None,
 ) -> dict[str, Any]:
     started = clock()
-    machine0 = StateMachineConfig(recognizer=replace(RecognizerConfig(), window=cfg.window), features=cfg.features)
+    machine0 = StateMachineConfig(
+        recognizer=replace(RecognizerConfig(), window=cfg.window),
+        features=cfg.features,
+        max_sit_edge_m=cfg.max_sit_edge_m,
+    )
     train = load_split(cfg, "train", cfg.families, cfg.train_count, progress)
     validation = load_split(cfg, "validation", cfg.families, cfg.validation_count, progress)
     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 17]))
@@ -173,20 +177,23 @@ def _run(
     motion, _ = tune(validation, hcrf.model, machine0, [MOTION_GRID], cfg, (), progress)
     chosen = {f.name: (f, *_choose(f, validation, motion, cfg, progress)) for f in [hcrf, *baselines]}
     winner = max(chosen, key=lambda name: chosen[name][2])
-    shipped = _shipped(w_val)
+    shipped = _table1(w_val)
     chosen[shipped.name] = (
         shipped,
         StateMachineConfig(),
         evaluate(validation, shipped.model, StateMachineConfig(), cfg).total_f1(),
     )
     # ---- the test split and the held-out family: read once, every choice made above
-    test = load_split(cfg, "test", cfg.families, cfg.test_count, progress)
-    heldout = (
-        load_split(cfg, "test", cfg.heldout, cfg.heldout_count, progress, label="heldout") if cfg.heldout else None
-    )
+    if cfg.read_test:
+        test = load_split(cfg, "test", cfg.families, cfg.test_count, progress)
+        heldout = (
+            load_split(cfg, "test", cfg.heldout, cfg.heldout_count, progress, label="heldout") if cfg.heldout else None
+        )
+    else:  # a validation-only iteration: the validation split is scored in the test's place, nothing else read
+        test, heldout = validation, None
     w_test = sample_windows(test, cfg, machine0.recognizer)
     seq, skipped = encounter_windows(test, w_test, np.random.default_rng(np.random.SeedSequence([cfg.seed, 19])))
-    _say(progress, "scoring every model on the test split and the held-out family")
+    _say(progress, f"scoring every model on the {test.name} split" + (" and the held-out family" if heldout else ""))
     results: dict[str, dict[str, Any]] = {}
     for name, (fitted, machine, val_f1) in chosen.items():
         out: Outcome = evaluate(test, fitted.model, machine, cfg)
@@ -203,7 +210,8 @@ def _run(
             "table": _table(fitted, seq),
             "fit_s": round(fitted.fit_s, 3),
             "fit_cpu_s": round(fitted.fit_cpu_s, 3),
-            "tuned_on_validation": name != "shipped_hcrf",
+            "predict_one_window_us": round(_per_window_us(fitted, w_val.columns(fitted.features), clock), 2),
+            "tuned_on_validation": name != "table1_hcrf",
             "shippable": fitted.shippable,
             **fitted.extra,
         }
@@ -217,6 +225,7 @@ def _run(
     return {
         "experiment": "recognition",
         "benchmark": "hard",
+        "scored_on": test.name,
         "seed": cfg.seed,
         "features": "pipeline",
         "orientation": cfg.features.orientation.value,
@@ -229,7 +238,7 @@ def _run(
         "families": {"trained": list(cfg.families), "heldout": list(cfg.heldout)},
         "splits": {
             s.name: {"seeds": _seed_ranges(s), "episodes": len(s.episodes)}
-            for s in (train, validation, test, *([heldout] if heldout else []))
+            for s in (train, validation, *([test] if test is not validation else []), *([heldout] if heldout else []))
         },
         "windows": {
             "train": int(w_train.y.size),

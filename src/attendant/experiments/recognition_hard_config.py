@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from attendant.evaluation.recognition.events import EventConfig
 from attendant.recognition.features import FeatureConfig
 from attendant.recognition.online import WindowConfig
+from attendant.recognition.torso_rise import TorsoRiseConfig
 
 TRAIN_FAMILIES = ("turn_back", "stand_up", "crowd", "bench", "pass_by", "cramped", "hesitate")
 """Families trained, tuned and tested on (disjoint seeds per split)."""
@@ -36,6 +37,7 @@ class HardBenchmarkConfig:
         window: frames per window and their period (s).
         features: orientation kind and clipping of the per-frame features.
         events: what counts as an event and its matching windows.
+        rise: the rise watch's torso rule in the replay (:mod:`attendant.recognition.torso_rise`).
         sit_from_arrival_s: a training window labelled ``sit`` ends from this long after the arrival at
             the seat to ``sit_after_s`` after the hips reach it (s); windows ending in the
             ``sit_from_arrival_s`` after the arrival, or while the person sits, are not used.
@@ -45,6 +47,13 @@ class HardBenchmarkConfig:
         num_hidden, l2: the HCRF hyperparameters tried on validation.
         n_restarts: L-BFGS-B starts of each HCRF fit.
         pyhcrf: also run the pyhcrf peer when it is installed (slow: tens of seconds).
+        max_sit_edge_m: the pass-by guard's distance to the sitting edge the state machine's search
+            starts from (m; :data:`~attendant.experiments.recognition_hard_events.SIT_GRID` holds the
+            values tried on validation). 0.55 m from the train split: each of its 142 sittings the
+            HCRF recognised was within 0.49 m of the edge, 6 of its 7 false sittings (people standing
+            beside a seat) 0.60-0.88 m from it.
+        read_test: score the test split and the held-out family (the reported run); False scores
+            the validation split in their place and reads nothing else (iterations while designing).
     """
 
     families: tuple[str, ...] = TRAIN_FAMILIES
@@ -58,6 +67,7 @@ class HardBenchmarkConfig:
     window: WindowConfig = field(default_factory=WindowConfig)
     features: FeatureConfig = field(default_factory=FeatureConfig)
     events: EventConfig = field(default_factory=EventConfig)
+    rise: TorsoRiseConfig = field(default_factory=TorsoRiseConfig)
     sit_from_arrival_s: float = 0.4
     sit_after_s: float = 0.2
     max_train_windows: int = 2500
@@ -65,6 +75,8 @@ class HardBenchmarkConfig:
     l2: tuple[float, ...] = (0.3, 1.0, 3.0)
     n_restarts: int = 2
     pyhcrf: bool = True
+    max_sit_edge_m: float = 0.55
+    read_test: bool = True
 
     def __post_init__(self) -> None:
         if self.jobs < 1:
@@ -73,5 +85,7 @@ class HardBenchmarkConfig:
             raise ValueError("every split needs at least one scenario per family")
         if set(self.families) & set(self.heldout):
             raise ValueError("a held-out family cannot also be trained on")
+        if not self.max_sit_edge_m > 0:
+            raise ValueError(f"max_sit_edge_m must be positive, got {self.max_sit_edge_m}")
         if not self.num_hidden or not self.l2 or self.max_train_windows < 10:
             raise ValueError("num_hidden and l2 need a value each, max_train_windows at least 10")

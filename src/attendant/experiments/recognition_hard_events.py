@@ -9,7 +9,7 @@ keeps the events around which the target's own track was measured in at least
 encounter (any seat). :func:`tune` chooses the state machine's thresholds on validation by
 coordinate search (one parameter at a time, its values in :data:`SIT_GRID` and
 :data:`MOTION_GRID`, keeping a change only when it raises the total F1; a value that makes no
-valid machine with the others is skipped), starting from the shipped defaults.
+valid machine with the others is skipped; up to two sweeps), starting from the shipped defaults.
 """
 
 from __future__ import annotations
@@ -32,16 +32,20 @@ from attendant.system.config import AttendantConfig
 SIT_GRID: dict[str, tuple[float, ...]] = {
     "sit_threshold": (0.5, 0.7, 0.8, 0.9, 0.95, 0.98),
     "sit_windows": (1, 2, 3),
+    "max_sit_edge_m": (0.45, 0.5, 0.55, 0.6, 0.8, math.inf),
     "max_sit_distance_m": (0.7, 1.0, 1.3, 1.6),
     "dwell_sit_s": (2.0, 3.0, 5.0, math.inf),
     "dwell_max_distance_m": (0.5, 0.8),
 }
-"""The sit decision's thresholds tried per model (``sit_threshold`` only for graded models)."""
+"""The sit decision's thresholds tried per model, in this order (``sit_threshold`` only for graded models;
+``max_sit_edge_m`` is the pass-by guard, tried before the distance to the front-centre so that a bench's
+ends can be let in once the guard holds the pass-bys back)."""
 
 MOTION_GRID: dict[str, tuple[float, ...]] = {
     "walk_speed_mps": (0.2, 0.25, 0.3, 0.4),
     "stop_speed_mps": (0.1, 0.15, 0.2, 0.25),
     "leave_distance_m": (0.2, 0.3, 0.4),
+    "stop_mean_speed_mps": (0.0, 0.08, 0.1, 0.12),
 }
 """The walking, stopping and leaving thresholds, tried once (with the HCRF) and shared by every model."""
 
@@ -105,7 +109,7 @@ def evaluate(split: Split, model: WindowModel, machine: StateMachineConfig, cfg:
     for episode, frames, truth, encounters in zip(
         split.episodes, split.frames, split.truths, split.encounters, strict=True
     ):
-        found = events_of(replay(episode, frames, model, machine, att.rising, att.separation))
+        found = events_of(replay(episode, frames, model, machine, cfg.rise, att.separation))
 
         def kept(ev: TrueEvent, e: Any = episode) -> bool:
             return tracked_share(e, ev.stamp_s + lo, ev.stamp_s + hi) >= cfg.events.tracked_share
@@ -132,28 +136,35 @@ def tune(
     cfg: HardBenchmarkConfig,
     skip: Sequence[str] = (),
     progress: Callable[[str], None] | None = None,
+    passes: int = 2,
 ) -> tuple[StateMachineConfig, float]:
     """The thresholds of ``grids`` chosen on ``split`` by coordinate search from ``start``; and its total F1.
 
-    ``skip``: parameters left as they are (a 0 / 1 model has no ``sit_threshold`` to tune).
+    ``skip``: parameters left as they are (a 0 / 1 model has no ``sit_threshold`` to tune). ``passes``:
+    sweeps over every parameter at most (a threshold can pay off only once another changed: the pass-by
+    guard once the dwell rule is off); the search stops after a sweep that changed nothing.
     """
     memo = MemoModel(model)
     best = start
     best_f1 = evaluate(split, memo, best, cfg).total_f1()
-    for grid in grids:
-        for name, values in grid.items():
-            if name in skip:
-                continue
-            for value in values:
-                try:
-                    candidate = with_value(best, name, value)
-                except ValueError:
-                    continue  # not a valid machine with the other thresholds (stopping at walking speed)
-                if candidate == best:
+    for _ in range(passes):
+        before = best
+        for grid in grids:
+            for name, values in grid.items():
+                if name in skip:
                     continue
-                f1 = evaluate(split, memo, candidate, cfg).total_f1()
-                if f1 > best_f1:
-                    best, best_f1 = candidate, f1
-            if progress is not None:
-                progress(f"  {name} -> {machine_values(best)[name]} (validation total F1 {best_f1:.3f})")
+                for value in values:
+                    try:
+                        candidate = with_value(best, name, value)
+                    except ValueError:
+                        continue  # not a valid machine with the other thresholds (stopping at walking speed)
+                    if candidate == best:
+                        continue
+                    f1 = evaluate(split, memo, candidate, cfg).total_f1()
+                    if f1 > best_f1:
+                        best, best_f1 = candidate, f1
+                if progress is not None:
+                    progress(f"  {name} -> {machine_values(best)[name]} (validation total F1 {best_f1:.3f})")
+        if best == before:
+            break
     return best, best_f1

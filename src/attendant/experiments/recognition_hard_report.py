@@ -20,7 +20,8 @@ def hard_markdown(result: dict[str, Any]) -> str:
     splits = ", ".join(f"{name} {s['episodes']} episodes" for name, s in result["splits"].items())
     lines = [
         f"Hard recognition benchmark (seed {result['seed']}; trained families: {', '.join(result['families']['trained'])}; "
-        f"held out: {', '.join(result['families']['heldout']) or 'none'}; {splits}; run {result['run_s']} s)",
+        f"held out: {', '.join(result['families']['heldout']) or 'none'}; {splits}; scored on the "
+        f"{result.get('scored_on', 'test')} split; run {result['run_s']} s)",
         "",
         "| Event | Events | Recognised | Hits | Precision | Recall | F1 | Latency median (s) | Latency p90 (s) |",
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",

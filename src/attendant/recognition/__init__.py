@@ -1,6 +1,11 @@
 """Human state recognition: per-frame features, an HCRF over 5-frame windows, the state machine.
 
-``StateMachine(load_default_model(), StateMachineConfig()).update(stamp_s, track, seats)``
+The attendant's recogniser is :data:`DEFAULT_RECOGNISER` (the hard benchmark's HCRF and its
+thresholds)::
+
+    choice = recogniser_choice(DEFAULT_RECOGNISER)
+    StateMachine(choice.load(), choice.state_machine(StateMachineConfig())).update(stamp_s, track, seats)
+
 gives the target's :class:`~attendant.types.HumanState` each control cycle; see
 ``docs/recognition.md``.
 """
@@ -36,11 +41,14 @@ from attendant.recognition.state_machine import StateMachine, StateMachineConfig
 
 
 def default_model_path() -> Path:
-    """The shipped sit / pass-by HCRF, trained by ``attendant experiment recognition --save-model`` (Table I analogue).
+    """The Table I analogue's sit / pass-by HCRF, trained by ``attendant experiment recognition --save-model``.
 
-    The hard benchmark's models (``--benchmark hard``) sit beside it in ``models/`` and are not
-    the default (``docs/recognition.md`` says why); the attendant runs them by name
-    (:data:`RECOGNISERS`, ``attendant experiment attending --recogniser``).
+    Not the default recogniser any more: that is :data:`DEFAULT_RECOGNISER`, the hard benchmark's
+    HCRF (``--benchmark hard --save-model``), with its own thresholds. This file is what
+    ``system.build.build_attendant`` loads when given no model (``docs/recognition.md``, "In the
+    closed loop", names the change that makes it load the default recogniser instead); the
+    attendant runs any model by name (:data:`RECOGNISERS`, ``attendant experiment attending
+    --recogniser``).
     """
     return Path(__file__).resolve().parent / "models" / "hcrf_sit.json"
 

@@ -1,18 +1,21 @@
 """The window models the attendant can run, by name, each with the state-machine thresholds it was chosen with.
 
-- ``hcrf`` (the default): the shipped HCRF (``models/hcrf_sit.json``, the Table I analogue's model, the
-  paper's three features) in the configuration's own state machine.
-- ``hcrf-hard``: the hard benchmark's HCRF (``models/hcrf_sit_hard.json``: the paper's three,
-  ``yaw_change_rad``, ``stopped_s``) with the thresholds the benchmark chose for it on its validation split.
+- ``hcrf-hard`` (the default, :data:`DEFAULT_RECOGNISER`): the hard benchmark's HCRF
+  (``models/hcrf_sit_hard.json``, trained on the benchmark's train split by ``attendant experiment
+  recognition --benchmark hard --save-model``: the paper's three, ``seat_edge_m``, ``stopped_s``) with
+  the thresholds the benchmark chose for it on its validation split (the pass-by guard, the stop rule
+  for jittering legs and the dwell rule off among them).
 - ``trees``: the hard benchmark's gradient-boosted trees (``models/trees_sit_hard.npz``, the same
-  five features) with their validation-chosen thresholds.
+  five features, ``--save-trees``) with their validation-chosen thresholds.
+- ``hcrf``: the Table I analogue's HCRF (``models/hcrf_sit.json``, the paper's three features) with
+  the thresholds it was chosen with (:class:`~attendant.recognition.state_machine.StateMachineConfig`'s
+  defaults, written out).
 
 Both hard models use features of the target's track only (the online recogniser computes
-``yaw_change_rad`` and ``stopped_s`` from the frames it samples, as the benchmark's replay did), so
-the closed loop can run them. The thresholds are those of ``attendant experiment recognition
---benchmark hard`` (``docs/recognition.md``, "The shipped model"); the files do not hold them.
-:meth:`RecogniserChoice.state_machine` puts them in place of a configuration's own; the default changes
-nothing.
+``stopped_s`` from the frames it samples, as the benchmark's replay did), so the closed loop can run
+them. The thresholds are those of ``attendant experiment recognition --benchmark hard``
+(``docs/recognition.md``, "The shipped model"); the files do not hold them.
+:meth:`RecogniserChoice.state_machine` puts them in place of a configuration's own.
 """
 
 from __future__ import annotations
@@ -88,7 +91,14 @@ class RecogniserChoice:
         """
         model = model if model is not None else self.load()
         values: dict[str, float | int | str] = {}
-        for name in (*RECOGNIZER_FIELDS, "sit_windows", "dwell_sit_s", "dwell_max_distance_m", *_MOTION):
+        for name in (
+            *RECOGNIZER_FIELDS,
+            "sit_windows",
+            "dwell_sit_s",
+            "dwell_max_distance_m",
+            "max_sit_edge_m",
+            *_MOTION,
+        ):
             value = getattr(machine.recognizer if name in RECOGNIZER_FIELDS else machine, name)
             values[name] = value if isinstance(value, int) or math.isfinite(value) else "inf"
         return {
@@ -100,13 +110,28 @@ class RecogniserChoice:
         }
 
 
-_MOTION = ("walk_speed_mps", "stop_speed_mps", "leave_distance_m")
+_MOTION = ("walk_speed_mps", "stop_speed_mps", "leave_distance_m", "stop_mean_speed_mps")
 
-_HARD_MOTION = {"walk_speed_mps": 0.2, "stop_speed_mps": 0.15, "leave_distance_m": 0.3}
+_HARD_MOTION = {"walk_speed_mps": 0.2, "stop_speed_mps": 0.15, "leave_distance_m": 0.3, "stop_mean_speed_mps": 0.08}
 """The walking, stopping and leaving thresholds the hard benchmark chose on validation (shared by its models)."""
 
-DEFAULT_RECOGNISER = "hcrf"
-"""The recogniser the attendant runs unless told otherwise."""
+_TABLE1 = {
+    "sit_threshold": 0.8,
+    "sit_windows": 2,
+    "max_sit_distance_m": 1.0,
+    "max_sit_edge_m": math.inf,
+    "dwell_sit_s": 3.0,
+    "dwell_max_distance_m": 0.8,
+    "walk_speed_mps": 0.3,
+    "stop_speed_mps": 0.15,
+    "stop_mean_speed_mps": 0.0,
+    "leave_distance_m": 0.3,
+}
+"""The Table I model's thresholds: :class:`~attendant.recognition.state_machine.StateMachineConfig`'s defaults,
+written out so that the model keeps them should a configuration's defaults become another model's."""
+
+DEFAULT_RECOGNISER = "hcrf-hard"
+"""The recogniser the attendant runs unless told otherwise: the model the hard benchmark's command trains."""
 
 RECOGNISERS: Mapping[str, RecogniserChoice] = MappingProxyType(
     {
@@ -116,7 +141,8 @@ RECOGNISERS: Mapping[str, RecogniserChoice] = MappingProxyType(
                 "hcrf",
                 "hcrf_sit.json",
                 "hcrf",
-                "the shipped HCRF (the paper's three features) in the configured state machine",
+                "the Table I analogue's HCRF (the paper's three features) with the thresholds it was chosen with",
+                _TABLE1,
             ),
             RecogniserChoice(
                 "hcrf-hard",
@@ -124,9 +150,10 @@ RECOGNISERS: Mapping[str, RecogniserChoice] = MappingProxyType(
                 "hcrf",
                 "the hard benchmark's HCRF (five track features) with its validation-chosen thresholds",
                 {
-                    "sit_threshold": 0.8,
+                    "sit_threshold": 0.9,
                     "sit_windows": 2,
                     "max_sit_distance_m": 1.0,
+                    "max_sit_edge_m": 0.55,
                     "dwell_sit_s": math.inf,
                     **_HARD_MOTION,
                 },
@@ -140,7 +167,8 @@ RECOGNISERS: Mapping[str, RecogniserChoice] = MappingProxyType(
                 {
                     "sit_threshold": 0.95,
                     "sit_windows": 2,
-                    "max_sit_distance_m": 1.3,
+                    "max_sit_distance_m": 1.0,
+                    "max_sit_edge_m": 0.55,
                     "dwell_sit_s": math.inf,
                     **_HARD_MOTION,
                 },

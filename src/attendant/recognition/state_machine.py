@@ -14,9 +14,15 @@ evidence is complete: a missing or coasting frame, or a NaN feature, never cause
 - started (from INITIAL only): ``start_frames`` consecutive measured frames at least
   ``walk_speed_mps`` fast. A person who sets off is followed at once, without waiting for a
   full window (0.8 s), which would leave the robot that much behind a walker.
-- stopped: every frame of the window is slower than ``stop_speed_mps``.
+- stopped: every frame of the window is slower than ``stop_speed_mps``, or (when
+  ``stop_mean_speed_mps`` is set) the window's mean speed is below it and no frame reaches
+  ``walk_speed_mps``: the tracked legs of a person standing still jitter at 0.1-0.2 m/s.
 - HCRF sit: ``sit_windows`` consecutive windows with ``P(sit) >= sit_threshold`` whose
-  last frame is within ``max_sit_distance_m`` of a seat.
+  last frame is within ``max_sit_distance_m`` of a seat, and (the pass-by guard) within
+  ``max_sit_edge_m`` of its sitting edge: one sits down from the front of the seat, so a
+  person who stands still beside a chair or a bench's end, where the window looks like one
+  about to sit, is not taken for seated (the streak carries on: a sitter is recognised once
+  they are that close).
 - stood up (from SITTING): the last frame is at least ``walk_speed_mps`` fast and its
   distance to the seat sat on has grown by ``leave_distance_m`` over the window.
 - rising (from SITTING to STANDING, :meth:`StateMachine.rise`): the torso seen at waist
@@ -35,11 +41,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from attendant.recognition.features import FeatureConfig, StateFeatures, state_features
+from attendant.recognition.features import ALL_FEATURES, FeatureConfig, StateFeatures, state_features
 from attendant.recognition.online import OnlineRecognizer, RecognizerConfig, WindowModel, WindowScore
 from attendant.types import HumanState, Track
 from attendant.validation import require_positive
 from attendant.world.furniture import Seat
+
+_EDGE = ALL_FEATURES.index("seat_edge_m")
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,11 @@ class StateMachineConfig:
         start_frames: consecutive measured frames (one per :meth:`StateMachine.update`) at
             walking speed that take INITIAL to WALKING without a full window.
         resit_block_s: after a rise, no sitting is recognised for this long (s).
+        stop_mean_speed_mps: a window whose mean speed is below this and whose every frame is
+            slower than ``walk_speed_mps`` also counts as stopped (m/s; 0 switches it off).
+        max_sit_edge_m: the pass-by guard: the HCRF sit needs the window's last frame within
+            this distance of the nearest seat's sitting edge (``seat_edge_m``; m; ``inf``
+            switches it off, and a NaN distance passes nothing but ``inf``).
     """
 
     recognizer: RecognizerConfig = field(default_factory=RecognizerConfig)
@@ -79,6 +92,8 @@ class StateMachineConfig:
     dwell_max_distance_m: float = 0.8
     start_frames: int = 1
     resit_block_s: float = 4.0
+    max_sit_edge_m: float = math.inf
+    stop_mean_speed_mps: float = 0.0
 
     def __post_init__(self) -> None:
         if self.sit_windows < 1:
@@ -86,8 +101,10 @@ class StateMachineConfig:
         if self.start_frames < 1:
             raise ValueError(f"start_frames must be >= 1, got {self.start_frames}")
         require_positive(self, "walk_speed_mps", "stop_speed_mps", "leave_distance_m")
-        if not (self.dwell_sit_s > 0 and self.dwell_max_distance_m > 0):
-            raise ValueError("dwell_sit_s and dwell_max_distance_m must be positive")
+        if not (self.dwell_sit_s > 0 and self.dwell_max_distance_m > 0 and self.max_sit_edge_m > 0):
+            raise ValueError("dwell_sit_s, dwell_max_distance_m and max_sit_edge_m must be positive")
+        if not 0.0 <= self.stop_mean_speed_mps < self.walk_speed_mps:
+            raise ValueError("stop_mean_speed_mps must be in [0, walk_speed_mps)")
         if self.stop_speed_mps >= self.walk_speed_mps:
             raise ValueError("stop_speed_mps must be below walk_speed_mps (hysteresis)")
 
@@ -185,17 +202,21 @@ class StateMachine:
                 )
             return
         just_rose = score.stamp_s - self._rose_at_s < cfg.resit_block_s
-        if score.sit_streak >= cfg.sit_windows and not just_rose:
-            self._go(
-                score.stamp_s,
-                HumanState.SITTING,
-                "hcrf_sit",
-                {"p_sit": score.p_sit, "windows": float(score.sit_streak), "seat_distance_m": float(dists[-1])},
-                score.seat_id,
-            )
+        edge = float(score.frames[-1, _EDGE])
+        at_front = math.isinf(cfg.max_sit_edge_m) or edge <= cfg.max_sit_edge_m  # NaN: not at the front
+        if score.sit_streak >= cfg.sit_windows and not just_rose and at_front:
+            evidence = {
+                "p_sit": score.p_sit,
+                "windows": float(score.sit_streak),
+                "seat_distance_m": float(dists[-1]),
+                "seat_edge_m": edge,
+            }
+            self._go(score.stamp_s, HumanState.SITTING, "hcrf_sit", evidence, score.seat_id)
             return
         moving = mean_speed >= cfg.walk_speed_mps
-        stopped = bool(np.all(speeds < cfg.stop_speed_mps))
+        stopped = bool(np.all(speeds < cfg.stop_speed_mps)) or (
+            mean_speed < cfg.stop_mean_speed_mps and bool(np.all(speeds < cfg.walk_speed_mps))
+        )
         evidence = {"mean_speed_mps": mean_speed, "max_speed_mps": float(np.max(speeds)), "p_sit": score.p_sit}
         if self.state is HumanState.INITIAL:
             if moving or (stopped and not cfg.use_standing):

@@ -7,9 +7,11 @@ without a locked target is missing). :func:`replay` feeds them to a
 :class:`~attendant.recognition.state_machine.StateMachine` frame by frame and, as the attendant
 does each cycle after recognition, watches a seated target for rising: the safety layer's
 :class:`~attendant.safety.separation.SeatedTimer` says when they count as seated, and a
-:class:`~attendant.system.rising.RiseMonitor` is fed what :class:`~attendant.system.rising.RiseWatch`
-would hand it (the waist points around the seated torso, kept in the episode as their count and
-centroid, which is all the monitor reads of them).
+:class:`~attendant.recognition.torso_rise.TorsoRiseMonitor` is fed what
+:class:`~attendant.system.rising.RiseWatch` would hand its monitor (the waist points around the
+seated torso, kept in the episode as their count and centroid, which is all the monitor reads of
+them): the closed loop runs the same monitor, which accepts the torso's points growing as it
+rises into view (:mod:`attendant.recognition.torso_rise`).
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from attendant.evaluation.recognition.records import TRACK_COASTING, TRACK_NONE
 from attendant.recognition.features import FeatureConfig, StateFeatures, features_from_arrays, seat_edge_distances
 from attendant.recognition.online import WindowModel
 from attendant.recognition.state_machine import StateMachine, StateMachineConfig, Transition
+from attendant.recognition.torso_rise import TorsoRiseConfig, TorsoRiseMonitor
 from attendant.safety.separation import SeatedTimer, SeparationConfig
-from attendant.system.rising import RiseConfig, RiseMonitor
 from attendant.types import FloatArray, HumanState
 
 MIN_TORSO_POINTS = 3
@@ -100,13 +102,16 @@ def replay(
     frames: list[StateFeatures],
     model: WindowModel,
     machine: StateMachineConfig,
-    rising: RiseConfig,
+    rising: TorsoRiseConfig,
     separation: SeparationConfig,
 ) -> tuple[Transition, ...]:
-    """The state machine's transitions over ``episode`` fed ``frames`` (from :func:`episode_features`)."""
+    """The state machine's transitions over ``episode`` fed ``frames`` (from :func:`episode_features`).
+
+    ``rising``: the rise watch's monitor; ``separation``: when the target counts as seated.
+    """
     sm = StateMachine(model, machine)
     timer = SeatedTimer(separation)
-    monitor = RiseMonitor(rising)
+    monitor = TorsoRiseMonitor(rising)
     seat_index = {s.seat_id: k for k, s in enumerate(episode.seats)}
     rise = episode.scan[:, [_COL["rise_count"], _COL["rise_x_m"], _COL["rise_y_m"]]]
     settled = False
