@@ -60,11 +60,28 @@ def test_hold_hysteresis() -> None:
     robot = Pose2D(0.0, 0.0, 0.0)
     state = FollowerState()
     held = []
-    for k, x in enumerate([1.5, 0.95, 1.05, 1.09, 1.12, 1.05]):
-        step = follower.step(state, track(x, 0.0, 0.0, 0.0), robot, 0.1 * k)
+    for k, x in enumerate([1.5, 0.95, 1.05, 1.09, 1.12, 1.05]):  # a person walking across, 0.3 m/s
+        step = follower.step(state, track(x, 0.0, 0.0, 0.3), robot, 0.1 * k)
         state = step.state
         held.append(step.goal is None)
     assert held == [False, True, True, True, False, False]
+
+
+def test_a_standing_target_keeps_the_hold_until_stopped_release_m() -> None:
+    # the robot stood aside from a stopped person's line: it is not drawn back onto it
+    cfg = FollowConfig(hold_radius_m=1.0, release_margin_m=0.1, stopped_release_m=1.6)
+    follower = Follower(cfg)
+    robot = Pose2D(0.0, 0.0, 0.0)
+    state = FollowerState()
+    held = []
+    for k, (x, vx) in enumerate([(0.95, 0.0), (1.2, 0.0), (1.55, 0.05), (1.65, 0.0), (1.2, 0.0), (0.9, 0.0)]):
+        step = follower.step(state, track(x, 0.0, vx, 0.0), robot, 0.1 * k)
+        state = step.state
+        held.append(step.goal is None)
+    assert held == [True, True, True, False, False, True]
+    # a target walking on from within the hold is released at the usual margin
+    walking = follower.step(FollowerState(holding=True), track(1.2, 0.0, 0.0, 0.5), robot, 1.0)
+    assert walking.goal is not None
 
 
 def test_direction_smoothing_is_first_order() -> None:

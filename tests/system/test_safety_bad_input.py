@@ -92,3 +92,19 @@ def test_a_target_spawned_inside_the_robot_never_makes_the_loop_raise_or_drive_i
             towards.append((vx * dx + vy * dy) / d)
     assert towards, "the target never was within 0.8 m: the case was not tried"
     assert max(towards) <= 0.05  # never towards them while they are that close
+
+
+def test_a_target_not_seated_is_backed_off_to_the_hold_distance_and_a_seated_one_is_not() -> None:
+    robot = Pose2D(2.0, 2.5, 0.0)
+    near = _track(1, 2.85, 2.5, yaw=math.pi)  # 0.85 m ahead, standing: inside the 1.0 m hold distance
+    out = _layer(_open()).filter(Twist2D(0.0, 0.0, 0.0), "", _scene(robot, near))
+    assert out.cmd.vx_mps < -0.1 and out.reason == "backing off from a person"
+    # walking away from the robot: no back-off (the robot is catching up, not in their way)
+    leaving = _track(1, 2.85, 2.5, vx=0.8)
+    assert _layer(_open()).filter(Twist2D(0.0, 0.0, 0.0), "", _scene(robot, leaving)).cmd.vx_mps >= 0.0
+    # seated (recognised sitting, still for the still time): the robot may wait nearer
+    layer = _layer(_open())
+    seated = dataclasses.replace(_scene(robot, near), state=HumanState.SITTING)
+    for k in range(80):
+        out = layer.filter(Twist2D(0.0, 0.0, 0.0), "", dataclasses.replace(seated, stamp_s=1.0 + 0.025 * k))
+    assert out.seated and out.cmd.vx_mps == 0.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pytest
@@ -14,6 +14,7 @@ from attendant.navigation.collision import PredictedPerson
 from attendant.navigation.controller import ControlOutput
 from attendant.navigation.errors import NoPathFound
 from attendant.navigation.trajectory import Trajectory
+from attendant.recognition.state_machine import StateMachineConfig
 from attendant.safety.layer import Guarded, SafetyScene
 from attendant.system.build import build_attendant
 from attendant.system.config import AttendantConfig
@@ -33,6 +34,7 @@ from attendant.system.pipeline import Attendant
 from attendant.system.report import CycleReport
 from attendant.system.seats import navigation_grid
 from attendant.system.stages import StateMachineRecogniser
+from attendant.system.unseen import UnseenConfig
 from attendant.types import (
     Detection,
     FloatArray,
@@ -82,6 +84,7 @@ class StandIns:
     """One stand-in per stage, each recording how it was called."""
 
     lost_after_s: float = math.inf
+    coast_after_s: float = math.inf
     fail_plans_after_s: float = math.inf
     rise_at_s: float = math.inf
     detected: list[float] = field(default_factory=list)
@@ -100,6 +103,8 @@ class StandIns:
         assert len(detections) == 1 and pose == ROBOT
         target = _target(stamp_s)
         lock = LockState.LOST if stamp_s >= self.lost_after_s else LockState.LOCKED
+        if stamp_s >= self.coast_after_s:
+            lock, target = LockState.COASTING, replace(target, coasting=True)
         return Tracked((target,), target, lock, target.track_id)
 
     def recognise(self, stamp_s: float, target: Track | None, lock: LockState) -> HumanState:
@@ -110,6 +115,9 @@ class StandIns:
     ) -> HumanState | None:
         self.watched.append((stamp_s, seated))
         return HumanState.STANDING if abs(stamp_s - self.rise_at_s) < 1e-9 else None
+
+    def torso_seated(self, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None) -> bool | None:
+        return None
 
     def decide(self, scene: Scene, memory: AttendMemory) -> Decision:
         self.scenes.append(scene)
@@ -160,7 +168,7 @@ class StandIns:
         return out
 
 
-def _attendant(s: StandIns) -> Attendant:
+def _attendant(s: StandIns, config: AttendantConfig | None = None) -> Attendant:
     grid = _room()
     detector: Detector = s
     tracker: Tracker = s
@@ -175,7 +183,7 @@ def _attendant(s: StandIns) -> Attendant:
         grid,
         navigation_grid(grid, ()),
         (),
-        AttendantConfig(),
+        config or AttendantConfig(),
         detector=detector,
         tracker=tracker,
         recogniser=recogniser,
@@ -253,10 +261,40 @@ def test_a_lost_target_stops_the_robot_without_control_and_a_failed_replan_keeps
     for k in range(8, 12):  # the robot stays on its last plan, on its clock
         assert s.controlled[k][0] is s.plans[0] and math.isclose(s.controlled[k][1], k * DT_S)
         assert reports[k].cmd == s.filtered[k][3].cmd
-    assert len(s.controlled) == len(s.filtered) == 12  # lost from 12 on: neither runs
-    for report in reports[12:]:
-        assert report.cmd == Twist2D(0.0, 0.0, 0.0) and report.stopped_by == "target lost"
+    assert len(s.controlled) == 12  # lost from 12 on: the controller does not run
+    # ... but the safety layer still does (it may step the robot out of someone's way), given a
+    # stop, told that the target's estimate is a guess
+    for k, report in enumerate(reports[12:], start=12):
+        cmd, reason, scene, _ = s.filtered[k]
+        assert cmd == Twist2D(0.0, 0.0, 0.0) and reason == "target lost" and not scene.target_seen
+        assert report.cmd == Twist2D(0.0, 0.0, 0.0) and report.stopped_by == "halved"
         assert report.lock is LockState.LOST and report.trajectory is None
+
+
+def test_a_walking_target_gone_unseen_stops_the_robot_at_the_second_coasting_update() -> None:
+    s = StandIns(coast_after_s=12 * DT_S)
+    reports = _run(_attendant(s), 24)
+    assert _target(0.0).speed_mps >= AttendantConfig().unseen.walking_mps
+    # coasting from the decision at 12; the next decision (at 16, 0.1 s later) stops the robot
+    assert len(s.controlled) == 16
+    for k in range(16, 24):
+        cmd, reason, scene, _ = s.filtered[k]
+        assert (cmd.vx_mps, cmd.vy_mps) == (0.0, 0.0) and reason.startswith("target unseen") and not scene.target_seen
+        assert reports[k].action is ActionKind.HOLD and reports[k].lock is LockState.COASTING
+
+
+def test_after_the_pause_the_robot_moves_slowly_to_look_for_the_unseen_target() -> None:
+    s = StandIns(coast_after_s=4 * DT_S)
+    config = AttendantConfig(unseen=UnseenConfig(stop_after_s=0.0, look_speed_mps=0.1))
+    cfg = config.unseen
+    pause = round(cfg.pause_s / DT_S)
+    reports = _run(_attendant(s, config), 4 + pause + 8)
+    assert len(s.controlled) == 4 + 8  # stopped for the pause, then the controller again
+    for k in range(4 + pause, 4 + pause + 8):
+        cmd, reason, _, _ = s.filtered[k]
+        assert math.hypot(cmd.vx_mps, cmd.vy_mps) == pytest.approx(cfg.look_speed_mps)  # capped
+        assert reason.startswith("target unseen") and "moving slowly to look" in reason
+        assert reports[k].lock is LockState.COASTING
 
 
 def test_a_frame_without_scans_is_a_stop_before_any_stage() -> None:
@@ -300,7 +338,9 @@ def test_the_built_attendant_recognises_with_the_window_model_it_is_given() -> N
     outcomes = {}
     for p_sit in (1.0, 0.0):
         spy = SpyWindowModel(p_sit)
-        att = build_attendant(_room(), [SEAT], AttendantConfig(), initial_pose=ROBOT, model=spy)
+        # the state machine's own defaults (no pass-by guard): the spy's verdict decides
+        plain = AttendantConfig(state_machine=StateMachineConfig())
+        att = build_attendant(_room(), [SEAT], plain, initial_pose=ROBOT, model=spy)
         assert isinstance(att.recogniser, StateMachineRecogniser)
         assert att.recogniser.state_machine.recognizer.model is spy
         outcomes[p_sit] = _walk_past(att)

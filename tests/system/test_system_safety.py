@@ -165,3 +165,31 @@ def test_speed_towards_a_wall_point_allows_stopping_short_and_other_motion_is_un
         Twist2D(0.5, 0.0, 0.0),
         False,
     )
+
+
+def test_a_torso_over_the_feet_holds_off_seated_until_it_is_over_the_seat() -> None:
+    timer = SeatedTimer(CFG)
+    dt, t = 0.025, 0.0
+    steps = round(CFG.still_time_s / dt) + 4
+    for _ in range(steps):  # still and recognised as sitting, but the torso is over the feet (standing)
+        t += dt
+        assert not timer.update(t, 0.0, sitting=True, torso_seated=False)
+    t += dt
+    assert timer.update(t, 0.0, sitting=True, torso_seated=True)  # the still time ran meanwhile: seated at once
+    t += dt
+    assert timer.update(t, 0.0, sitting=True, torso_seated=False)  # once seated, leaning forward changes nothing
+    t += dt
+    assert timer.update(t, 0.0, sitting=True, torso_seated=None)
+
+
+def test_walking_away_needs_a_measured_velocity_away_from_the_robot() -> None:
+    from attendant.safety.separation import walking_away
+
+    robot = Pose2D(0.0, 0.0, 0.0)
+    cfg = SeparationConfig()
+    assert walking_away(robot, _person(1.0, 0.0, vx=0.5), cfg)
+    assert not walking_away(robot, _person(1.0, 0.0, vx=-0.5), cfg)  # coming closer
+    assert not walking_away(robot, _person(1.0, 0.0, vy=0.5), cfg)  # passing across
+    coasting = Track(1, 0.0, "map", 1.0, 0.0, 0.5, 0.0, 0.0, np.eye(5), coasting=True)
+    assert not walking_away(robot, coasting, cfg)  # a guess is no credit
+    assert not walking_away(robot, _person(1.0, 0.0, vx=math.nan), cfg)

@@ -38,6 +38,10 @@ class FollowConfig:
             robot is at least this does not start a hold (it did not step in; the robot caught up).
         release_margin_m: :class:`Follower` resumes only once the target is farther than
             ``hold_radius_m + release_margin_m`` (hysteresis against chattering at the boundary).
+        stopped_release_m: while the target stands (slower than ``min_speed_mps``) the hold
+            lasts until they are farther than this (m): a robot that stood aside from a stopped
+            person's line (the safety layer's standing aside) is not drawn back onto it, behind
+            them, where they would walk into it if they turned back.
         min_speed_mps: below this speed the velocity direction is unreliable: the last motion
             direction (or, without one, the body yaw) is used instead.
         direction_time_constant_s: time constant of the first-order smoothing of the motion
@@ -54,6 +58,7 @@ class FollowConfig:
     hold_radius_m: float = 1.0
     walking_away_mps: float = 0.2
     release_margin_m: float = 0.1
+    stopped_release_m: float = 1.6
     min_speed_mps: float = 0.2
     direction_time_constant_s: float = 0.4
     clearance_m: float = 0.25
@@ -73,7 +78,7 @@ class FollowConfig:
             "min_distance_m",
             "search_ring_step_m",
         )
-        require_non_negative(self, "release_margin_m", "direction_time_constant_s", "clearance_m")
+        require_non_negative(self, "release_margin_m", "stopped_release_m", "direction_time_constant_s", "clearance_m")
         if not 0.0 <= self.search_max_deg <= 180.0:
             raise ValueError(f"search_max_deg must be in [0, 180], got {self.search_max_deg}")
         if self.min_distance_m > self.distance_m:
@@ -212,7 +217,8 @@ class Follower:
         """Advance to ``stamp_s`` (s) with the latest target track and robot pose.
 
         Holding starts when the target steps within ``hold_radius_m`` (:func:`steps_in`) and
-        ends once it is farther than ``hold_radius_m + release_margin_m``. The motion direction is updated only
+        ends once it is farther than ``hold_radius_m + release_margin_m`` (``stopped_release_m``
+        while they stand, slower than ``min_speed_mps``). The motion direction is updated only
         while the target moves at ``min_speed_mps`` or faster, by first-order smoothing with
         time constant ``direction_time_constant_s`` (the first measurement is taken as is).
         A non-finite track or robot pose (a sensor fault) holds and keeps the direction.
@@ -222,7 +228,9 @@ class Follower:
             return FollowStep(replace(state, holding=True, stamp_s=stamp_s), None)
         distance = math.hypot(target.x_m - robot.x_m, target.y_m - robot.y_m)
         if state.holding:
-            holding = distance <= cfg.hold_radius_m + cfg.release_margin_m
+            standing = target.speed_mps < cfg.min_speed_mps
+            release = max(cfg.hold_radius_m + cfg.release_margin_m, cfg.stopped_release_m if standing else 0.0)
+            holding = distance <= release
         else:
             holding = steps_in(target, robot, cfg)
 

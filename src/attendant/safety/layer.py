@@ -43,6 +43,7 @@ from attendant.safety.separation import (
     limit_closing_speed,
     limit_speed_to_points,
     retreat_velocity,
+    walking_away,
 )
 from attendant.safety.yielding import Yield, YieldConfig, anticipated_velocity, stand_aside, yield_velocity
 from attendant.types import FloatArray, HumanState, Pose2D, Track, Twist2D
@@ -63,6 +64,12 @@ class SafetyScene:
         state: the target's recognised state.
         rose_at_s: when the target was last seen rising from a seat (s; -inf: never).
         points: this frame's scan end points.
+        target_seen: False while the robot has stopped for a lost or unseen target: the
+            target's estimate is a guess, which people are still kept clear of but which the
+            robot does not stand aside for.
+        torso_seated: whether a target recognised as sitting has their torso over the seat
+            (None: no verdict); False keeps them from counting as seated
+            (:class:`~attendant.safety.separation.SeatedTimer`).
     """
 
     stamp_s: float
@@ -73,6 +80,8 @@ class SafetyScene:
     state: HumanState
     rose_at_s: float
     points: ScanPoints
+    target_seen: bool = True
+    torso_seated: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -136,7 +145,7 @@ class SafetyLayer:
         sep = self.separation
         pose, target, now = scene.pose, scene.target, scene.stamp_s
         nearby = [t for t in scene.tracks if t.track_id != target.track_id] + [target]
-        settled = self._seated.update(now, target.speed_mps, scene.state is HumanState.SITTING)
+        settled = self._seated.update(now, target.speed_mps, scene.state is HumanState.SITTING, scene.torso_seated)
         seated = frozenset({target.track_id}) if settled else frozenset()
         c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
         escape = self._yield(scene, nearby, seated)
@@ -151,7 +160,9 @@ class SafetyLayer:
             if rx or ry:
                 cmd = Twist2D(c * rx + s * ry, -s * rx + c * ry, cmd.wz_radps)
                 reason = "backing off from a person"
-        hold = frozenset() if scene.state is HumanState.SITTING else frozenset({target.track_id})
+        # the target is kept at the hold distance until seated (a person recognised as sitting
+        # who is still standing, lowering or stepping back to the seat may step off at once)
+        hold = frozenset({target.track_id})
         twist, slowed = limit_closing_speed(cmd, pose, nearby, sep, seated, hold)
         # whatever the plan, the tracking error or the retreat: never into a wall or a chair
         # (registered seats count too: a seat board between the two scan heights is invisible)
@@ -171,7 +182,13 @@ class SafetyLayer:
         """The velocity (map frame, m/s) backing the robot off people too near, or making room for a rising target."""
         sep, pose, target, now = self.separation, scene.pose, scene.target, scene.stamp_s
         if now - scene.rose_at_s > self.make_room_s:
-            return retreat_velocity(pose, nearby, sep, seated)
+            rx, ry = retreat_velocity(pose, nearby, sep, seated)
+            if target.track_id in seated or not scene.target_seen or walking_away(pose, target, sep):
+                return rx, ry
+            # the target, not seated, is kept at the hold distance: a person who sat down without
+            # being recognised (following only) or who steps towards the robot may rise and walk
+            qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
+            return (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
         if self._rise[0] != scene.rose_at_s:
             self._rise = (scene.rose_at_s, seat_at(target.x_m, target.y_m, self.seats, self.making_room))
         seat = self._rise[1]
@@ -196,18 +213,16 @@ class SafetyLayer:
     def _yield(self, scene: SafetyScene, people: Sequence[Track], seated: frozenset[int]) -> Yield:
         """The escape from a person walking into the robot's place (:mod:`attendant.safety.yielding`).
 
-        Every track counts (one coasting through a stride's occlusion too), a target recognised
-        as sitting does not (one lowering onto a seat is not walking at the robot; a rise is
-        seen by :mod:`attendant.system.rising`). A walker whose body yaw is off their velocity
+        Every track counts (one coasting through a stride's occlusion too), a target who counts as
+        seated does not (a rise is seen by :mod:`attendant.system.rising`); one recognised as
+        sitting but not yet seated does (they may have only stopped beside the seat, and walk on). A walker whose body yaw is off their velocity
         is checked twice, walking where the body points
         (:func:`~attendant.safety.yielding.anticipated_velocity`: turning) and where the
         velocity points (the body's front and back cannot always be told apart from the
         torso's outline: a person who stood up from a seat may be tracked facing the seat), and
         the more urgent of the two escapes is taken.
         """
-        target_id = scene.target_id
-        sitting = scene.state is HumanState.SITTING and target_id is not None
-        seen = [t for t in people if t.track_id not in seated and not (sitting and t.track_id == target_id)]
+        seen = [t for t in people if t.track_id not in seated]
         xy = np.array([[t.x_m, t.y_m] for t in seen]).reshape(-1, 2)
         sep = self.separation
         ahead = np.array(
@@ -251,7 +266,7 @@ class SafetyLayer:
         """Stand off a stopped target's line of walking (:func:`~attendant.safety.yielding.stand_aside`)."""
         target, now = scene.target, scene.stamp_s
         speed, cfg = target.speed_mps, self.yielding
-        if not math.isfinite(speed):
+        if not math.isfinite(speed) or not scene.target_seen:
             return Yield()
         if speed >= cfg.walking_mps:
             self._walked_dir = np.array([target.vx_mps, target.vy_mps]) / speed

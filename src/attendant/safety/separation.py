@@ -97,8 +97,9 @@ class SeparationConfig:
 class SeatedTimer:
     """Whether the target counts as seated for the separation rule, with hysteresis.
 
-    Seated once recognised as sitting and slower than ``still_speed_mps`` for ``still_time_s``;
-    then seated until the recognised state leaves Sitting or the tracked speed reaches
+    Seated once recognised as sitting and slower than ``still_speed_mps`` for ``still_time_s``,
+    unless the torso says otherwise (``torso_seated`` False: over the feet, standing); then
+    seated until the recognised state leaves Sitting or the tracked speed reaches
     ``seated_release_speed_mps`` (a seated person's tracked legs jitter; one who stands up
     and steps off moves faster). A non-finite speed changes nothing.
     """
@@ -106,20 +107,23 @@ class SeatedTimer:
     def __init__(self, cfg: SeparationConfig) -> None:
         self.cfg = cfg
         self._still_since_s: float | None = None
+        self._seated_now = False
 
-    def update(self, stamp_s: float, speed_mps: float, sitting: bool) -> bool:
-        """Advance to ``stamp_s`` (s) with the target's tracked speed (m/s); whether it counts as seated."""
+    def update(self, stamp_s: float, speed_mps: float, sitting: bool, torso_seated: bool | None = None) -> bool:
+        """Advance to ``stamp_s`` (s) with the target's tracked speed (m/s); whether it counts as seated.
+
+        ``torso_seated``: the torso's verdict (None: none); False holds off counting as seated, but
+        not the still time, so a torso that settles after it counts at once.
+        """
         cfg = self.cfg
-        seated = self._seated(stamp_s)
-        limit = cfg.seated_release_speed_mps if seated else cfg.still_speed_mps
+        limit = cfg.seated_release_speed_mps if self._seated_now else cfg.still_speed_mps
         if not sitting or speed_mps >= limit:
             self._still_since_s = None
         elif self._still_since_s is None:
             self._still_since_s = stamp_s
-        return self._seated(stamp_s)
-
-    def _seated(self, stamp_s: float) -> bool:
-        return self._still_since_s is not None and stamp_s - self._still_since_s >= self.cfg.still_time_s
+        still = self._still_since_s is not None and stamp_s - self._still_since_s >= cfg.still_time_s
+        self._seated_now = still and (self._seated_now or torso_seated is not False)
+        return self._seated_now
 
 
 def body_turned(vx_mps: float, vy_mps: float, yaw_rad: float, turning_rad: float, min_speed_mps: float) -> bool:
@@ -196,6 +200,15 @@ def limit_closing_speed(
     if not cut:
         return cmd, False
     return Twist2D(c * vx + s * vy, -s * vx + c * vy, cmd.wz_radps), True
+
+
+def walking_away(pose: Pose2D, person: Track, cfg: SeparationConfig) -> bool:
+    """Whether ``person`` walks away from the robot at ``pose`` at ``walking_away_mps`` or faster (measured, not turning)."""
+    dx, dy = person.x_m - pose.x_m, person.y_m - pose.y_m
+    d = math.hypot(dx, dy)
+    if person.coasting or not math.isfinite(d + person.vx_mps + person.vy_mps) or d < 1e-6 or turning(person, cfg):
+        return False
+    return (person.vx_mps * dx + person.vy_mps * dy) / d >= cfg.walking_away_mps
 
 
 def retreat_velocity(

@@ -22,8 +22,8 @@ from attendant.navigation.controller import TrajectoryController
 from attendant.navigation.localization import MonteCarloLocalizer
 from attendant.navigation.planner import KinodynamicPlanner
 from attendant.perception.detector import PeopleDetector, load_default_detector
-from attendant.recognition import load_default_model
 from attendant.recognition.online import WindowModel
+from attendant.recognition.recognisers import DEFAULT_RECOGNISER, recogniser_choice
 from attendant.recognition.state_machine import StateMachine
 from attendant.safety.layer import SafetyLayer
 from attendant.system.config import AttendantConfig, load_config
@@ -78,7 +78,8 @@ def build_attendant(
             localisation, which needs the robot to move before it converges).
         seed: seed of the localiser's and planner's randomness.
         model: the window model the state machine scores (any
-            :class:`~attendant.recognition.online.WindowModel`: the shipped HCRF when None; unused
+            :class:`~attendant.recognition.online.WindowModel`: the default recogniser's when None
+            (:data:`~attendant.recognition.recognisers.DEFAULT_RECOGNISER`); unused
             when not adaptive). Its thresholds are ``config.state_machine``'s
             (:meth:`~attendant.recognition.recognisers.RecogniserChoice.state_machine` gives a named
             model's).
@@ -109,7 +110,7 @@ def build_attendant(
     recogniser: Recogniser
     rise: RiseWatch | None = None
     if cfg.adaptive:
-        chosen = window_model if window_model is not None else load_default_model()
+        chosen = window_model if window_model is not None else recogniser_choice(DEFAULT_RECOGNISER).load()
         state_machine = StateMachine(chosen, cfg.state_machine)
         recogniser = StateMachineRecogniser(state_machine, seats)
         rise = RiseWatch(state_machine, seats, cfg.rising)

@@ -26,12 +26,14 @@ from attendant.navigation.localization import MclConfig
 from attendant.navigation.planner import PlannerConfig
 from attendant.navigation.pursuit import PursuitConfig
 from attendant.perception.detector import PeopleDetectorConfig
+from attendant.recognition.recognisers import DEFAULT_RECOGNISER, recogniser_choice
 from attendant.recognition.state_machine import StateMachineConfig
 from attendant.safety.making_room import MakeRoomConfig
 from attendant.safety.separation import SeparationConfig
 from attendant.safety.watchdog import WatchdogConfig
 from attendant.safety.yielding import YieldConfig
 from attendant.system.rising import RiseConfig
+from attendant.system.unseen import UnseenConfig
 from attendant.tracking.lock import LockConfig
 from attendant.tracking.motion import MotionConfig
 from attendant.tracking.tracker import TrackerConfig
@@ -91,6 +93,14 @@ class AttendantConfig:
             (the separation rule reads that velocity).
         pursuit: while following, the follow goal is pursued directly (the person's velocity
             plus a correction) when it is near and the way to it is clear; the planner otherwise.
+        unseated_hold_m, staging_radius_m: a target recognised as sitting who does not count as
+            seated yet (:class:`~attendant.safety.separation.SeatedTimer`: still, the torso over
+            the seat) is not approached nearer than ``unseated_hold_m``: the robot goes to the
+            point that far from them on the line to the waiting position
+            (:func:`~attendant.system.goals.staging_goal`) and stands once within
+            ``staging_radius_m`` of it, until they are seated (m).
+        unseen: when a walking target gone unmeasured stops the robot, and how it looks for them
+            (:mod:`attendant.system.unseen`).
         watchdog, separation, yielding, rising, making_room, detector, lock, state_machine, follow, waiting, mcl, planner,
         controller: each stage's own configuration. The planner keeps 0.15 m between the
             robot's footprint and the map (tracking errors of up to 0.1 m were measured when the
@@ -119,9 +129,12 @@ class AttendantConfig:
     safety_range_m: float = 2.5
     person_points_radius_m: float = 0.6
     follow_lead_max_m: float = 0.8
+    unseated_hold_m: float = 1.1
+    staging_radius_m: float = 0.15
     goal_search_radius_m: float = 1.0
     goal_search_step_m: float = 0.1
     localize: bool = True
+    unseen: UnseenConfig = field(default_factory=UnseenConfig)
     watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
     separation: SeparationConfig = field(default_factory=SeparationConfig)
     yielding: YieldConfig = field(default_factory=YieldConfig)
@@ -132,7 +145,9 @@ class AttendantConfig:
         default_factory=lambda: TrackerConfig(motion=MotionConfig(accel_std_mps2=1.5), fixed_frame_id="map")
     )
     lock: LockConfig = field(default_factory=LockConfig)
-    state_machine: StateMachineConfig = field(default_factory=StateMachineConfig)
+    state_machine: StateMachineConfig = field(
+        default_factory=lambda: recogniser_choice(DEFAULT_RECOGNISER).state_machine(StateMachineConfig())
+    )
     follow: FollowConfig = field(default_factory=FollowConfig)
     pursuit: PursuitConfig = field(default_factory=PursuitConfig)
     waiting: WaitingConfig = field(default_factory=lambda: WaitingConfig(robot_radius_m=0.45, person_radius_m=0.0))
@@ -164,6 +179,8 @@ class AttendantConfig:
             "velocity_mismatch_mps",
             "velocity_filter_s",
             "follow_lead_max_m",
+            "unseated_hold_m",
+            "staging_radius_m",
             "goal_search_radius_m",
             "person_points_radius_m",
         )
@@ -213,6 +230,8 @@ def _value(hint: Any, current: Any, value: Any, field_name: str, path: Path, nam
         if hint is int:
             return int(Range(0, MAX_COUNT, integer=True).read(value))
         if hint is float:
+            if isinstance(value, float) and value == math.inf and current == math.inf:
+                return value  # a rule that is off by default (an infinite threshold) may be written off
             return _number_range(field_name).read(value)
         if hint is str:
             if not isinstance(value, str) or not value:

@@ -132,3 +132,22 @@ def coming_back(pose: Pose2D, target: Track, reach_m: float, walking_mps: float)
         return False
     towards = (target.vx_mps * dx + target.vy_mps * dy) / d
     return math.isfinite(towards) and towards >= walking_mps
+
+
+def within(pose: Pose2D, other: Track | Pose2D, distance_m: float) -> bool:
+    """Whether the robot at ``pose`` is within ``distance_m`` (m, centre to centre) of ``other`` (a person or a point)."""
+    return math.hypot(other.x_m - pose.x_m, other.y_m - pose.y_m) <= distance_m
+
+
+def staging_goal(person: Track, goal: Pose2D, distance_m: float) -> Pose2D:
+    """Where the robot waits for ``person`` to be seated: on the line from them to ``goal``, ``distance_m`` from them.
+
+    The waiting position ``goal`` lies beside the person (0.5 m, front-left or front-right); the
+    point ``distance_m`` (m) out along that bearing is as near to it as the hold distance allows.
+    Facing as the goal does; a goal already that far out (or on the person: no bearing) is itself.
+    """
+    dx, dy = goal.x_m - person.x_m, goal.y_m - person.y_m
+    d = math.hypot(dx, dy)
+    if not math.isfinite(d) or d < 1e-6 or d >= distance_m:
+        return goal
+    return Pose2D(person.x_m + dx * distance_m / d, person.y_m + dy * distance_m / d, goal.yaw_rad)

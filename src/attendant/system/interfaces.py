@@ -134,6 +134,14 @@ class RiseWatcher(Protocol):
         """
         ...
 
+    def torso_seated(self, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None) -> bool | None:
+        """Whether a target recognised as sitting has their torso over the seat (None: no verdict).
+
+        The default: the waist points' centroid ``c`` around the seat is at least ``seated_behind_m``
+        behind the tracked legs ``l``, ``(l - c) . f >= seated_behind_m``.
+        """
+        ...
+
 
 class Behaviour(Protocol):
     """What the robot does for the target's state: wait, follow, keep its distance, go to a waiting position.

@@ -41,7 +41,7 @@ from attendant.safety.layer import SafetyScene
 from attendant.safety.scan_points import ScanPoints, scan_points_map
 from attendant.safety.watchdog import Reaction, SensorHealth
 from attendant.system.config import AttendantConfig
-from attendant.system.goals import Arrival, coming_back, lead_goal
+from attendant.system.goals import Arrival, coming_back, lead_goal, staging_goal, within
 from attendant.system.interfaces import (
     Behaviour,
     Controller,
@@ -60,6 +60,7 @@ from attendant.system.output import StackOutput
 from attendant.system.report import CycleReport
 from attendant.system.seats import drop_seat_legs
 from attendant.system.timing import StageClock
+from attendant.system.unseen import UnseenWatch, look_rate
 from attendant.types import HumanState, LaserScan, LockState, Odometry, Pose2D, Track, Twist2D
 from attendant.world.furniture import Seat
 from attendant.world.grid import OccupancyGrid
@@ -138,6 +139,7 @@ class Attendant:
             config.arrive_radius_m, config.arrive_speed_mps, config.arrive_release_m, config.goal_change_m
         )
         self._velocity = VelocityFilter(config.velocity_filter_s, config.velocity_mismatch_mps)
+        self._unseen = UnseenWatch(config.unseen)
         self._memory = AttendMemory()
         self._pose: Pose2D | None = initial_pose
         self._last_stamp_s = -math.inf
@@ -146,6 +148,9 @@ class Attendant:
         self._decided: _Decided | None = None
         self._rose_at_s = -math.inf
         self._settled = False  # the target counts as seated for the separation rule
+        self._torso_seated: bool | None = None  # the torso's verdict before that (None: none)
+        self._cap_mps = math.inf  # this frame's speed cap on the motion's command (m/s)
+        self._cap_reason = ""  # and why
 
     @property
     def state(self) -> HumanState:
@@ -192,14 +197,46 @@ class Attendant:
         tracked = d.tracked
         self._watch_rise(stamp_s, pose, scans, tracked.target)
         target = tracked.target
-        if tracked.lock is LockState.LOST or target is None:
+        if target is None:
             self._motion.drop()
             self._last_cmd = STOP
             return self._report(stamp_s, STOP, pose, tracked, d.action, None, "target lost")
         velocity = self._velocity.reference(odometry, self._last_cmd)
         people = planning_people(pose, tracked.tracks, tracked.target_id, cfg)
         frame = MotionFrame(stamp_s, dt_s, pose, velocity, target, tracked.target_id, people, tracked.tracks, points)
+        unseen = self._unseen.update(stamp_s, tracked.lock, target)
+        # looking for a walking target gone unseen: slowly (the safety layer's escapes are not capped)
+        self._cap_mps = cfg.unseen.look_speed_mps if unseen is not None else math.inf
+        self._cap_reason = unseen.reason if unseen is not None else ""
+        if tracked.lock is LockState.LOST or (unseen is not None and not unseen.looking):
+            # no target to follow: stop at once (the safety layer may still step the robot out
+            # of someone's way); a walking target gone unseen is looked for where they headed
+            self._motion.hold()
+            look = (
+                STOP
+                if unseen is None
+                else Twist2D(0.0, 0.0, look_rate(pose, unseen.look_x_m, unseen.look_y_m, cfg.unseen))
+            )
+            cmd, stopped_by = self._guard(look, "target lost" if unseen is None else unseen.reason, frame, seen=False)
+            return self._report(stamp_s, cmd, pose, tracked, ActionKind.HOLD, None, stopped_by)
         follow = d.action is ActionKind.FOLLOW
+        if (
+            d.action is ActionKind.GO_TO_WAITING_POSITION
+            and self._state is HumanState.SITTING
+            and not self._settled
+            and d.goal is not None
+        ):
+            # recognised as sitting, but not seated yet (standing by the seat, stepping back to it,
+            # lowering): they may still walk on, through the waiting position beside them. The
+            # robot waits on the way there, unseated_hold_m from them, until they are seated
+            staging = staging_goal(target, d.goal, cfg.unseated_hold_m)
+            if within(pose, staging, cfg.staging_radius_m):
+                self._motion.hold()
+                cmd, stopped_by = self._guard(STOP, "waiting for the target to be seated", frame)
+                return self._report(stamp_s, cmd, pose, tracked, ActionKind.HOLD, staging, stopped_by)
+            cmd, stopped_by = self._guard(*self._motion.navigate(frame, staging), frame)
+            stopped_by = stopped_by or "waiting for the target to be seated"
+            return self._report(stamp_s, cmd, pose, tracked, ActionKind.GO_TO_WAITING_POSITION, staging, stopped_by)
         if follow and coming_back(pose, target, cfg.yielding.near_m + cfg.follow.distance_m, cfg.yielding.walking_mps):
             # the target turned back towards the robot: "behind them" is now past them; let
             # them pass (the safety layer steps aside), then follow again
@@ -267,19 +304,33 @@ class Attendant:
         """While the target counts as seated, watch them for rising (:mod:`attendant.system.rising`).
 
         A rise sets the state (STANDING) at once, and for ``rising.make_room_s`` the safety
-        layer keeps the robot at the hold distance from them.
+        layer keeps the robot at the hold distance from them. Before they count as seated, the
+        torso says whether they are (the safety layer's ``torso_seated``).
         """
+        self._torso_seated = None
         if self.rise is None:
             return
         with self.clock.stage("rising"):
+            if self._state is HumanState.SITTING and not self._settled:
+                self._torso_seated = self.rise.torso_seated(pose, scans, target)
             rose = self.rise.watch(stamp_s, pose, scans, target, self._settled)
         if rose is not None:
             self._state = rose
             self._rose_at_s = stamp_s
             self._settled = False
 
-    def _guard(self, cmd: Twist2D, reason: str, frame: MotionFrame) -> tuple[Twist2D, str]:
-        """``cmd`` (base frame, given for ``reason``) through the safety filter; the command sent and why."""
+    def _guard(self, cmd: Twist2D, reason: str, frame: MotionFrame, *, seen: bool = True) -> tuple[Twist2D, str]:
+        """``cmd`` (base frame, given for ``reason``) through the safety filter; the command sent and why.
+
+        ``seen`` False: the target's estimate is a guess (lost or unseen; see :class:`SafetyScene`).
+        The translation is first capped at this frame's speed cap (``unseen.look_speed_mps`` while
+        looking for a target gone unseen).
+        """
+        speed = math.hypot(cmd.vx_mps, cmd.vy_mps)
+        if speed > self._cap_mps:
+            k = self._cap_mps / speed
+            cmd = Twist2D(cmd.vx_mps * k, cmd.vy_mps * k, cmd.wz_radps)
+        reason = reason or self._cap_reason
         scene = SafetyScene(
             frame.stamp_s,
             frame.pose,
@@ -289,6 +340,8 @@ class Attendant:
             self._state,
             self._rose_at_s,
             frame.points,
+            seen,
+            self._torso_seated,
         )
         with self.clock.stage("safety"):
             guarded = self.safety.filter(cmd, reason, scene)

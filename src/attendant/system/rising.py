@@ -11,8 +11,18 @@ that mean (a person still lowering onto the seat starts it again) is the baselin
 ``shift_m`` or more forward of it (along the seat's facing) means the person is rising. The scanners see the side of the torso
 that faces them, so the centroid of what they see moves when the robot does: the baseline is
 formed anew whenever the robot has moved more than ``robot_still_m`` from where it stood when
-the baseline began. :class:`RiseWatch` runs the monitor every frame while the target
-counts as seated on a registered seat and moves the state machine to STANDING on a rise.
+the baseline began. The monitor is :class:`~attendant.recognition.torso_rise.TorsoRiseMonitor`
+(the recognition benchmark's replay runs the same one); :class:`RiseWatch` runs it every frame
+while the target counts as seated on a registered seat and moves the state machine to STANDING
+on a rise.
+
+The same torso says whether a person recognised as sitting *is* seated
+(:meth:`RiseWatch.torso_seated`): seated, the torso is over the seat, ``knee_forward_m`` (about
+0.45 m) behind the shins the tracker follows; standing, lowering or shuffling back towards the
+seat, it is over the feet. A torso centroid less than ``seated_behind_m`` behind the legs
+(against the seat's facing) is a person not yet seated, whom the robot does not approach
+within the hold distance (:class:`~attendant.safety.separation.SeatedTimer`): a person who
+stopped beside a seat and was taken for sitting, or one still lowering, may step off at once.
 """
 
 from __future__ import annotations
@@ -24,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attendant.recognition.state_machine import StateMachine
+from attendant.recognition.torso_rise import TorsoRiseConfig, TorsoRiseMonitor
 from attendant.types import FloatArray, HumanState, LaserScan, Pose2D, Track
 from attendant.validation import require_positive
 from attendant.world.furniture import Seat
@@ -41,13 +52,23 @@ class RiseConfig:
         baseline_s: the centroid's mean over this long after the person counts as seated is
             the baseline (s).
         shift_m: a centroid this far forward of the baseline (along the seat's facing) means
-            rising (m).
-        count_change: a frame whose number of torso points differs from the baseline's mean by
-            more than this share says nothing (something else came into view).
+            rising (m): 0.05 m, chosen on the recognition benchmark's train and validation
+            stand-ups (at 0.04 m a seated person's jitter made false rises).
+        count_change: a frame with fewer than ``1 - count_change`` times the baseline's mean
+            number of torso points says nothing (part of the torso hidden).
+        count_growth: a frame with more than ``1 + count_growth`` times that number says nothing
+            (something else came into view); the torso rising into the scanners' view adds
+            points, 20-80 % over a simulated rise, so a rule as tight as ``count_change``
+            rejected the very frames of the rise.
         make_room_s: for this long after a rise the robot keeps at least the hold distance from
             the person, backing off if nearer (s).
         robot_still_m: the robot moving farther than this from where the baseline began starts
             a new baseline (m).
+        seated_behind_m: a torso centroid at least this far behind the tracked legs (against
+            the seat's facing) is a seated torso (m); a standing person's is over their feet.
+        seated_check_behind_m, seated_check_radius_m: that centroid is of the waist points
+            within ``seated_check_radius_m`` of the point ``seated_check_behind_m`` behind the
+            legs (m).
     """
 
     waist_min_height_m: float = 0.6
@@ -55,80 +76,48 @@ class RiseConfig:
     radius_m: float = 0.4
     min_points: int = 4
     baseline_s: float = 1.0
-    shift_m: float = 0.08
+    shift_m: float = 0.05
     count_change: float = 0.2
+    count_growth: float = 1.0
     make_room_s: float = 3.0
     robot_still_m: float = 0.03
+    seated_behind_m: float = 0.15
+    seated_check_behind_m: float = 0.15
+    seated_check_radius_m: float = 0.45
 
     def __post_init__(self) -> None:
         require_positive(self, *vars(self))
+        if self.count_change > 1.0:
+            raise ValueError(f"count_change must be in (0, 1], got {self.count_change}")
 
-
-class RiseMonitor:
-    """The torso's shift (m) from where it sat, while the target counts as seated."""
-
-    def __init__(self, config: RiseConfig) -> None:
-        self.config = config
-        self._since_s: float | None = None
-        self._sum = np.zeros(2)
-        self._count = 0
-        self._points = 0.0
-        self._robot_at: FloatArray | None = None
-
-    def reset(self) -> None:
-        """Forget the baseline (the person is no longer seated)."""
-        self._since_s = None
-        self._sum = np.zeros(2)
-        self._count = 0
-        self._points = 0.0
-        self._robot_at = None
-
-    def update(
-        self,
-        stamp_s: float,
-        legs_xy_m: FloatArray,
-        seat_yaw_rad: float,
-        waist_points_xy_m: FloatArray,
-        robot_xy_m: FloatArray,
-    ) -> float | None:
-        """The torso's forward shift from its baseline (m), or None while the baseline forms or the view is unclear.
-
-        Args:
-            stamp_s: the frame's time (s).
-            legs_xy_m: the seated target's tracked position ``(2,)`` (map frame, m).
-            seat_yaw_rad: the direction the seat faces (rad).
-            waist_points_xy_m: this frame's waist-height scan points ``(M, 2)`` (map frame, m).
-            robot_xy_m: the robot's position ``(2,)`` (map frame, m).
-        """
-        cfg = self.config
-        centre = np.asarray(legs_xy_m, dtype=np.float64).reshape(2) - cfg.torso_behind_m * np.array(
-            [math.cos(seat_yaw_rad), math.sin(seat_yaw_rad)]
+    def torso(self) -> TorsoRiseConfig:
+        """The rise monitor's own configuration (:class:`~attendant.recognition.torso_rise.TorsoRiseMonitor`)."""
+        return TorsoRiseConfig(
+            torso_behind_m=self.torso_behind_m,
+            radius_m=self.radius_m,
+            min_points=self.min_points,
+            baseline_s=self.baseline_s,
+            shift_m=self.shift_m,
+            count_drop=self.count_change,
+            count_growth=self.count_growth,
+            robot_still_m=self.robot_still_m,
         )
-        pts = np.asarray(waist_points_xy_m, dtype=np.float64).reshape(-1, 2)
-        near = pts[np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]) <= cfg.radius_m]
-        if near.shape[0] < cfg.min_points or not np.all(np.isfinite(centre)):
-            return None
-        centroid = near.mean(axis=0)
-        robot = np.asarray(robot_xy_m, dtype=np.float64).reshape(2)
-        if self._robot_at is not None and float(np.hypot(*(robot - self._robot_at))) > cfg.robot_still_m:
-            self.reset()
-        if self._since_s is None:
-            self._since_s = stamp_s
-            self._robot_at = robot
-        if stamp_s - self._since_s <= cfg.baseline_s:
-            if self._count and float(np.hypot(*(centroid - self._sum / self._count))) > cfg.shift_m / 2:
-                # still settling (lowering onto the seat): the baseline starts again here
-                self._since_s, self._sum, self._count, self._points = stamp_s, np.zeros(2), 0, 0.0
-            self._sum += centroid
-            self._count += 1
-            self._points += near.shape[0]
-            return None
-        baseline = self._sum / max(self._count, 1)
-        seen = self._points / max(self._count, 1)
-        if abs(near.shape[0] - seen) > cfg.count_change * seen:
-            return None  # something else came into view (an arm, a bystander): no verdict
-        facing = np.array([math.cos(seat_yaw_rad), math.sin(seat_yaw_rad)])
-        return float((centroid - baseline) @ facing)  # forward, over the feet
+
+
+def torso_points(
+    legs_xy_m: FloatArray, seat_yaw_rad: float, waist_points_xy_m: FloatArray, behind_m: float, radius_m: float
+) -> FloatArray:
+    """The waist points ``(K, 2)`` within ``radius_m`` of the point ``behind_m`` behind the legs (map frame, m).
+
+    Behind: against the seat's facing ``seat_yaw_rad``; none when that point is not finite.
+    """
+    legs = np.asarray(legs_xy_m, dtype=np.float64).reshape(2)
+    centre = legs - behind_m * np.array([math.cos(seat_yaw_rad), math.sin(seat_yaw_rad)])
+    pts = np.asarray(waist_points_xy_m, dtype=np.float64).reshape(-1, 2)
+    if not np.all(np.isfinite(centre)):
+        return pts[:0]
+    near: FloatArray = pts[np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]) <= radius_m]
+    return near
 
 
 def waist_points(scans: Sequence[LaserScan], pose: Pose2D, min_height_m: float) -> FloatArray:
@@ -143,7 +132,7 @@ def waist_points(scans: Sequence[LaserScan], pose: Pose2D, min_height_m: float) 
 
 
 class RiseWatch:
-    """The :class:`RiseMonitor` on the target while the state machine has them sitting on a registered seat.
+    """The torso's rise monitor on the target while the state machine has them sitting on a registered seat.
 
     Args:
         state_machine: the recogniser's state machine (its seat, its state, and its
@@ -156,7 +145,7 @@ class RiseWatch:
         self.state_machine = state_machine
         self.seats = tuple(seats)
         self.config = config
-        self._monitor = RiseMonitor(config)
+        self._monitor = TorsoRiseMonitor(config.torso())
 
     def watch(
         self, stamp_s: float, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None, seated: bool
@@ -180,3 +169,25 @@ class RiseWatch:
         state = sm.rise(stamp_s, shift)
         self._monitor.reset()
         return state
+
+    def torso_seated(self, pose: Pose2D, scans: Sequence[LaserScan], target: Track | None) -> bool | None:
+        """Whether the torso of a target recognised as sitting on a registered seat is seated.
+
+        True when the centroid of the waist points within ``seated_check_radius_m`` of the point
+        ``seated_check_behind_m`` behind the legs (:func:`torso_points`: a region that holds a
+        standing torso over the feet and a seated one over the seat) is
+        ``seated_behind_m`` or more behind the tracked legs, False when it is nearer them (over the
+        feet: standing), None when there is no verdict (not recognised as sitting, no registered
+        seat, the torso not seen).
+        """
+        sm, cfg = self.state_machine, self.config
+        seat = next((x for x in self.seats if x.seat_id == sm.seat_id), None)
+        if target is None or seat is None or sm.state is not HumanState.SITTING:
+            return None
+        legs = np.array([target.x_m, target.y_m])
+        points = waist_points(scans, pose, cfg.waist_min_height_m)
+        near = torso_points(legs, seat.pose.yaw_rad, points, cfg.seated_check_behind_m, cfg.seated_check_radius_m)
+        if near.shape[0] < cfg.min_points:
+            return None
+        facing = np.array([math.cos(seat.pose.yaw_rad), math.sin(seat.pose.yaw_rad)])
+        return bool((legs - near.mean(axis=0)) @ facing >= cfg.seated_behind_m)
