@@ -72,6 +72,10 @@ HELP_ONLY: dict[tuple[str, ...], str] = {
     ("eval", "detection"): "scores held-out real bags for minutes; tests/evaluation",
     ("eval", "detection-lobo"): "four folds of training take about 5 minutes",
     ("eval", "tracking"): "the benchmark recording takes minutes; tests/evaluation and tests/tracking",
+    ("serve",): "a web server until Ctrl-C; tests/serve runs it in-process, beside the ROS 2 node and in a browser",
+    ("bench", "serve"): "tens of seconds of served loop; tests/serve runs the server's pages, stop and channels",
+    ("bench", "engine"): "200 trials on two engines take minutes; tests/experiments/test_engine.py runs small ones",
+    ("sweep",): "a sweep runs trials for minutes; tests/commands/test_sweep.py runs a small one",
 }
 """Commands whose examples run ``--help`` only, and why (where they run for real)."""
 

@@ -33,9 +33,13 @@ def test_an_unknown_recogniser_is_refused_and_the_default_changes_nothing() -> N
     with pytest.raises(ValueError, match="unknown recogniser 'svm'"):
         ExperimentConfig(recogniser="svm")
     default = ExperimentConfig()
-    assert default.recogniser == "hcrf" and default.trial_config() is default.trial
+    assert default.recogniser == "hcrf-hard"  # the hard benchmark's HCRF, with its thresholds
+    assert math.isinf(default.trial_config().attendant.state_machine.dwell_sit_s)
+    table1 = ExperimentConfig(recogniser="hcrf")
+    assert default.trial_config() == default.trial  # the default recogniser's thresholds are the configured defaults
+    assert table1.trial_config().attendant.state_machine.dwell_sit_s == 3.0  # the Table I model keeps its own
     trees = ExperimentConfig(recogniser="trees").trial_config().attendant.state_machine
-    assert trees.recognizer.sit_threshold == 0.95 and trees.recognizer.max_sit_distance_m == 1.3
+    assert trees.recognizer.sit_threshold == 0.95 and trees.recognizer.max_sit_distance_m == 1.0
     assert math.isinf(trees.dwell_sit_s) and trees.walk_speed_mps == 0.2
     assert ExperimentConfig(recogniser="trees").trial_config().attendant.planner == TrialConfig().attendant.planner
 
@@ -122,7 +126,7 @@ def test_an_unknown_recogniser_is_one_line_and_exit_2_before_any_work(
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["attendant: error: --recogniser: unknown recogniser 'svm': choose one of hcrf, hcrf-hard, trees"]
     assert not out.exists()
-    assert _resume(_parse("--out", str(out))).arguments["recogniser"] == "hcrf"  # the default, recorded
+    assert _resume(_parse("--out", str(out))).arguments["recogniser"] == "hcrf-hard"  # the default, recorded
 
 
 def test_a_results_file_of_another_recogniser_is_refused_and_kept(

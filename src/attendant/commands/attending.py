@@ -11,9 +11,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from attendant.commands.common import (
+    ENGINE_EPILOG,
     Command,
+    add_engine_options,
     add_scenario_options,
     check_scenario_choice,
+    opened_engine,
     positive_int,
     scenario_groups,
     scenario_paths,
@@ -36,10 +39,11 @@ parsing the command line does not import the models' code)."""
 def _add_recogniser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--recogniser",
-        default="hcrf",
+        default="hcrf-hard",
         metavar="|".join(RECOGNISER_NAMES),
-        help="the adaptive attendant's window model, with the state-machine thresholds chosen for it: hcrf (the "
-        "shipped HCRF, default), hcrf-hard (the hard benchmark's HCRF), trees (its gradient-boosted trees)",
+        help="the adaptive attendant's window model, with the state-machine thresholds chosen for it: hcrf-hard "
+        "(the hard benchmark's HCRF, trained on its train split: the default), hcrf (the Table I analogue's HCRF), "
+        "trees (the hard benchmark's gradient-boosted trees)",
     )
 
 
@@ -90,7 +94,7 @@ def _resume(args: argparse.Namespace) -> Resume:
         "record": args.record,
         "recogniser": args.recogniser,
     }
-    return Resume(args.out / RESULTS_NAME, "experiment attending", arguments)
+    return Resume(args.out / RESULTS_NAME, "experiment attending", arguments, store=args.store)
 
 
 def _demo_resume(args: argparse.Namespace) -> Resume:
@@ -135,8 +139,9 @@ def _add_experiment(parser: argparse.ArgumentParser) -> None:
         "--record", action="store_true", help="also record each trial as a rosbag2 (MCAP) folder in OUT/recordings"
     )
     _add_recogniser(parser)
+    add_engine_options(parser)
     add_quiet(parser)
-    parser.epilog = EXPERIMENT_EPILOG
+    parser.epilog = EXPERIMENT_EPILOG + " " + ENGINE_EPILOG
 
 
 EXPERIMENT_EPILOG = (
@@ -153,6 +158,10 @@ def _run_experiment(args: argparse.Namespace) -> int:
         raise AttendantError(f"--subjects must be at least 2 for paired t-tests, got {args.subjects}")
     cfg = ExperimentConfig(subjects=args.subjects, seed=args.seed, recogniser=_recogniser(args))
     check_scenario_choice(args)
+    if args.store is not None:  # a foreign store is refused before anything starts
+        from attendant.experiments.trial_store import open_store
+
+        open_store(args.store)
     with interrupts():
         if args.family is not None or args.scenario_dir is not None:
             return _run_groups(args, cfg)
@@ -165,9 +174,9 @@ def _run_shipped(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
 
     paths = scenario_paths(args.scenario)
     record_dir = _recordings(args.out) if args.record else None
-    with ProgressBar("trials", args.quiet) as bar:
+    with ProgressBar("trials", args.quiet) as bar, opened_engine(args, bar.line) as engine:
         summary, results = run_attending_experiment(
-            cfg, args.jobs, paths, _trial_lines(bar), record_dir, None, _resume(args), bar, bar.line
+            cfg, args.jobs, paths, _trial_lines(bar), record_dir, None, _resume(args), bar, bar.line, engine
         )
     intro = (
         f"The paper's Sec. IV-C design over simulated subjects: {args.subjects} subjects x "
@@ -191,9 +200,9 @@ def _run_groups(args: argparse.Namespace, cfg: ExperimentConfig) -> int:
 
     groups = scenario_groups(args, args.subjects, args.out)
     record_dir = _recordings(args.out) if args.record else None
-    with ProgressBar("trials", args.quiet) as bar:
+    with ProgressBar("trials", args.quiet) as bar, opened_engine(args, bar.line) as engine:
         summary, results = run_attending_experiment(
-            cfg, args.jobs, [], _trial_lines(bar), record_dir, groups, _resume(args), bar, bar.line
+            cfg, args.jobs, [], _trial_lines(bar), record_dir, groups, _resume(args), bar, bar.line, engine
         )
     summary["source"] = scenario_source(args, groups)
     labels = sorted(set(groups.values()))

@@ -236,3 +236,75 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [jsonable(v) for v in value]
     return value
+
+
+# ---- where the trials run and where they are kept: --workers N, --cluster ADDRESS, --store PATH
+
+ENGINE_EPILOG = (
+    "--workers N runs the trials on a local Dask cluster of N worker processes, started and stopped by the "
+    "command; --cluster ADDRESS joins a running one (tcp://HOST:8786); both need the `cluster` extra "
+    "(docs/cluster.md). --store PATH appends each finished trial as a Parquet row to a results store that "
+    "analysts query directly (`attendant results summarise PATH`); the same command run again skips the "
+    "trials already there."
+)
+"""What the engine options do, for a command's epilog."""
+
+
+def add_engine_options(parser: argparse.ArgumentParser, store: bool = True) -> None:
+    """Add ``--workers N``, ``--cluster ADDRESS``, ``--cluster-timeout S`` (and ``--store PATH``).
+
+    Without ``--workers`` and ``--cluster`` a command runs on its process pool (``--jobs``).
+    """
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        help="run on a local Dask cluster of N worker processes instead of --jobs processes (`cluster` extra)",
+    )
+    parser.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        default=None,
+        help="run on the running Dask cluster whose scheduler is at ADDRESS, e.g. tcp://10.0.0.5:8786 "
+        "(`cluster` extra)",
+    )
+    parser.add_argument(
+        "--cluster-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="how long joining --cluster may take before it is an error (s, default 10)",
+    )
+    if store:
+        parser.add_argument(
+            "--store",
+            type=Path,
+            default=None,
+            metavar="PATH",
+            help="append each finished trial to the results store folder PATH (Parquet, one row per trial); "
+            "resumable from it",
+        )
+
+
+@contextmanager
+def opened_engine(args: argparse.Namespace, note: Callable[[str], None] | None = None) -> Iterator[Any]:
+    """The engine of :func:`add_engine_options`' options (and ``--jobs``) while the ``with`` block runs; stopped after.
+
+    Yields an :class:`attendant.experiments.engine.Engine`. An unreachable cluster, or the
+    distributed engine not installed, is a user error (one line).
+    """
+    from attendant.experiments.engine import EngineChoice, open_engine
+
+    if args.cluster_timeout <= 0:
+        raise AttendantError(f"--cluster-timeout must be positive, got {args.cluster_timeout}")
+    choice = EngineChoice(
+        jobs=getattr(args, "jobs", None) or 1,
+        workers=args.workers,
+        cluster=args.cluster,
+        connect_timeout_s=args.cluster_timeout,
+    )
+    engine = open_engine(choice, note)
+    try:
+        yield engine
+    finally:
+        engine.close()

@@ -12,7 +12,15 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from attendant.commands.common import ChosenScenarios, Command, add_scenario_options, chosen_scenarios, seed
+from attendant.commands.common import (
+    ChosenScenarios,
+    Command,
+    add_engine_options,
+    add_scenario_options,
+    chosen_scenarios,
+    opened_engine,
+    seed,
+)
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 
@@ -194,6 +202,11 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
         help="leave the unlabelled clusters of the positive bags out (default: they are non-legs)",
     )
     _add_model_options(parser)
+    add_engine_options(parser, store=False)
+    parser.epilog = (
+        "--workers N or --cluster ADDRESS simulate the --sim-scans episodes on a Dask cluster (`cluster` extra, "
+        "docs/cluster.md): the same scans, so the same model."
+    )
 
 
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
@@ -309,7 +322,10 @@ def _run_train(args: argparse.Namespace) -> int:
             with interrupts():
                 with ProgressBar("reading data", args.quiet, estimate=False) as bar:
                     bar.line(f"reading {len(positive) + len(negative)} bags and simulating {sim.scans} scans ...")
-                    data = gather_training_data_steps(config, LEG_BAGS, bar)
+                    if args.workers is not None or args.cluster is not None:
+                        data = _gather_on_engine(args, config, bar)
+                    else:
+                        data = gather_training_data_steps(config, LEG_BAGS, bar)
                 with ProgressBar("trees", args.quiet) as bar:
                     bar.line(fit_message(config, data))
                     result = fit_training_data(data, config, bar)
@@ -324,6 +340,18 @@ def _run_train(args: argparse.Namespace) -> int:
     print(f"wrote the model to {out.resolve()} (use it with --model {out})", file=sys.stderr)
     _emit(training_summary(out, result, source), args.json)
     return 0
+
+
+def _gather_on_engine(args: argparse.Namespace, config: Any, bar: ProgressBar) -> Any:
+    """The training data with the simulated episodes run on the engine of ``--workers`` / ``--cluster``."""
+    from functools import partial
+
+    from attendant.evaluation.perception.training_runs import gather_training_data_steps
+    from attendant.experiments.detector_data import simulated_clusters_on
+    from attendant.io.leg_bags import LEG_BAGS
+
+    with opened_engine(args, bar.line) as engine:
+        return gather_training_data_steps(config, LEG_BAGS, bar, partial(simulated_clusters_on, engine=engine))
 
 
 def _model_out(path: Path) -> Path:

@@ -7,7 +7,15 @@ import json
 import sys
 from pathlib import Path
 
-from attendant.commands.common import Command, jsonable, positive_int, seed
+from attendant.commands.common import (
+    ENGINE_EPILOG,
+    Command,
+    add_engine_options,
+    jsonable,
+    opened_engine,
+    positive_int,
+    seed,
+)
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 
 
@@ -41,7 +49,9 @@ def _add(parser: argparse.ArgumentParser) -> None:
         "--out", type=Path, default=Path("report/safety"), help="results folder, resumable (default report/safety)"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_engine_options(parser)
     add_quiet(parser)
+    parser.epilog = ENGINE_EPILOG
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -53,8 +63,12 @@ def _run(args: argparse.Namespace) -> int:
         raise AttendantError(f"--subjects must be 0 or more, got {args.subjects}")
     families = tuple(args.family) if args.family else tuple(FAMILIES)
     cfg = SafetyBenchConfig(args.split, args.per_family, families, args.subjects, args.seed)
-    with interrupts(), ProgressBar("trials", args.quiet) as bar:
-        report = jsonable(run_safety_bench(cfg, args.out, args.jobs, bar, bar.line))
+    if args.store is not None:  # a foreign store is refused before anything starts
+        from attendant.experiments.trial_store import open_store
+
+        open_store(args.store)
+    with interrupts(), ProgressBar("trials", args.quiet) as bar, opened_engine(args, bar.line) as engine:
+        report = jsonable(run_safety_bench(cfg, args.out, args.jobs, bar, bar.line, engine, args.store))
     (args.out / "safety.json").write_text(json.dumps(report, indent=1, allow_nan=False) + "\n")
     if args.json:
         print(json.dumps(report, allow_nan=False))

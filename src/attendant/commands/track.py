@@ -7,7 +7,16 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from attendant.commands.common import Command, add_scenario_options, check_scenario_choice, chosen_scenarios, emit
+from attendant.commands.common import (
+    ENGINE_EPILOG,
+    Command,
+    add_engine_options,
+    add_scenario_options,
+    check_scenario_choice,
+    chosen_scenarios,
+    emit,
+    opened_engine,
+)
 from attendant.commands.long_run import ProgressBar, add_quiet, interrupts
 from attendant.errors import AttendantError
 from attendant.evaluation.tracking.recorded_config import RecordedTrackingConfig
@@ -212,7 +221,13 @@ def _run_eval_sim(args: argparse.Namespace) -> int:
                 if not bar.drawn:
                     bar.line(f"attendant: {message}")
 
-            figures = sim_tracking_figures(config, line, bar)
+            if args.workers is not None or args.cluster is not None:  # the episodes as jobs of the engine
+                from attendant.experiments.tracking_runs import sim_tracking_figures_on
+
+                with opened_engine(args, line) as engine:
+                    figures = sim_tracking_figures_on(config, engine, bar)
+            else:
+                figures = sim_tracking_figures(config, line, bar)
     emit({**figures, "source": chosen.source}, args.json)
     return 0
 
@@ -239,7 +254,9 @@ def _add_eval_sim(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", type=Path, default=None, help="leg classifier model (default: the shipped one)")
     parser.add_argument("--leg-threshold", type=float, default=0.5, help="leg probability threshold (default 0.5)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_engine_options(parser, store=False)
     add_quiet(parser)
+    parser.epilog = ENGINE_EPILOG.split(" --store")[0] + " The pooled figures are the same wherever the episodes run."
 
 
 def _run_bench(args: argparse.Namespace) -> int:

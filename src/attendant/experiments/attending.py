@@ -4,7 +4,8 @@ Four scenarios x ``subjects`` simulated subjects x two conditions: ``with`` (the
 attendant) and ``without`` (follow-only, the paper's comparison). Each subject is the
 same seeded person in both conditions, so the conditions are compared pairwise with
 paired t-tests (``t(n-1)``, two-sided) per scenario and measure, laid out like Table II.
-Trials run in parallel processes (``jobs``). The adaptive attendant recognises with the
+Trials run in parallel processes (``jobs``), or on any
+:class:`~attendant.experiments.engine.Engine` (a Dask cluster). The adaptive attendant recognises with the
 recogniser ``ExperimentConfig.recogniser`` names (:data:`~attendant.recognition.recognisers.RECOGNISERS`:
 the model and the state-machine thresholds it was chosen with).
 """
@@ -13,13 +14,10 @@ from __future__ import annotations
 
 import hashlib
 import math
-import multiprocessing
-import signal
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from functools import cache
+from functools import cache, partial
 from pathlib import Path
 from typing import Any
 
@@ -27,11 +25,13 @@ import numpy as np
 
 from attendant import __version__
 from attendant.experiments.attending_metrics import BY_CONSTRUCTION, MEASURES
+from attendant.experiments.engine import Engine, ProcessPool
 from attendant.experiments.paired_stats import paired_table_row
 from attendant.experiments.results_file import ResultsFile
 from attendant.experiments.standing import stand_up_summary
 from attendant.experiments.subjects import SubjectConfig, make_subjects
 from attendant.experiments.trial import TrialConfig, TrialRecording, TrialResult, run_trial
+from attendant.experiments.trial_store import StoreRun, TrialPlace
 from attendant.experiments.warmup import WarmUp, warm_up
 from attendant.progress import Progress, no_progress
 from attendant.recognition.online import WindowModel
@@ -144,11 +144,18 @@ class Resume:
     go into the file's header beside the attendant's version and a digest of the design; a
     file of another command, version, arguments or design is refused
     (:class:`~attendant.experiments.results_file.ResultsFile`).
+
+    With ``store`` (a results store folder, :mod:`~attendant.experiments.trial_store`), the
+    trials are kept there instead, one Parquet row each, under a run named by the command, the
+    arguments and the design; ``config`` (parameter name -> value, a sweep's point) goes into
+    each row.
     """
 
     path: Path
     command: str
     arguments: dict[str, Any]
+    store: Path | None = None
+    config: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,20 +193,19 @@ def design_digest(planned: Sequence[_Job], cfg: ExperimentConfig) -> str:
     return h.hexdigest()
 
 
-def _ignore_interrupts() -> None:
-    """A worker's start: Ctrl-C is the parent's to handle (it ends the pool), and SIGTERM ends the worker.
+def _warm_worker(cfg: TrialConfig, recogniser: str) -> None:
+    """A worker's set-up on an engine that does not fork this process: the model read, the kernels warmed up."""
+    warm_up(cfg, None, _model(recogniser))
 
-    On Linux the worker also ends when the parent dies (killed: it can no longer hand back results).
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if sys.platform == "linux":
-        try:
-            import ctypes
 
-            ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
+def _places(planned: Sequence[_Job], groups: dict[Path, str] | None) -> list[TrialPlace]:
+    """Each trial's family, split and episode seed for the store (``shipped`` for the simulated subjects' scenarios)."""
+    labels = {} if groups is None else {str(p): label for p, label in groups.items()}
+    places: list[TrialPlace] = []
+    for i, job in enumerate(planned):
+        family, _, split = labels.get(job.scenario_path, "shipped").partition(":")
+        places.append(TrialPlace(i, family, split or None, job.seed))
+    return places
 
 
 def _run_job_at(item: tuple[int, _Job, TrialConfig, str]) -> tuple[int, TrialResult]:
@@ -218,6 +224,7 @@ def run_design(
     steps: Progress = no_progress,
     note: Callable[[str], None] | None = None,
     warm: bool = True,
+    engine: Engine | None = None,
 ) -> TrialRun:
     """Every trial of the design, in a fixed order whatever ``jobs`` is; recorded as ``recordings`` says.
 
@@ -227,14 +234,16 @@ def run_design(
     run again. ``warm``: first warm up the compiled kernels (:func:`~attendant.experiments.warmup.warm_up`,
     telling ``note``), so that no trial's times include compiling. ``progress`` hears each
     finished trial (done, total, result) and ``steps`` the count (first with the resumed ones).
-    Trials run in ``jobs`` processes in any order, and are put back in the design's order.
+    Trials run in ``jobs`` processes (or on ``engine`` when given) in any order, and are put back
+    in the design's order.
     """
     if recordings is not None:
         recordings.folder.mkdir(parents=True, exist_ok=True)
     planned = _jobs(paths, cfg, recordings) if groups is None else _group_jobs(groups, cfg, recordings)
     keys = [[job.scenario.name, job.subject, "with" if job.adaptive else "without"] for job in planned]
     done: dict[int, TrialResult] = {}
-    store: ResultsFile | None = None
+    store: ResultsFile | StoreRun | None = None
+    runner: Engine = engine if engine is not None else ProcessPool(max(jobs, 1))
     if resume is not None:
         header = {
             "command": resume.command,
@@ -243,15 +252,30 @@ def run_design(
             "design": design_digest(planned, cfg),
             "trials": len(planned),
         }
-        store = ResultsFile(resume.path, header, keys)
+        if resume.store is not None:
+            header["recogniser"] = cfg.recogniser
+            store = StoreRun(resume.store, header, _places(planned, groups), keys, resume.config)
+        else:
+            store = ResultsFile(resume.path, header, keys)
         done = dict(store.done)
         if done and note is not None:
-            note(f"resuming: {len(done)} of {len(planned)} trials already in {resume.path}")
+            where = resume.path if resume.store is None else resume.store
+            note(f"resuming: {len(done)} of {len(planned)} trials already in {where}")
     try:
         trial_cfg = cfg.trial_config()
         todo = [(i, job, trial_cfg, cfg.recogniser) for i, job in enumerate(planned) if i not in done]
-        model = _model(cfg.recogniser) if todo else None  # loaded once, before the fork and outside the trials' times
-        warmed = warm_up(trial_cfg, note, model) if warm and todo else None
+        warmed = None
+        if runner.inherits:
+            # loaded once, before the fork and outside the trials' times
+            model = _model(cfg.recogniser) if todo else None
+            warmed = warm_up(trial_cfg, note, model) if warm and todo else None
+        elif todo:  # each worker reads the model and warms up once, before its first trial
+            if warm and note is not None:
+                note(
+                    f"warming up the workers of {runner.description} (each once: the model and the compiled kernels) ..."
+                )
+            setup = partial(_warm_worker, trial_cfg, cfg.recogniser) if warm else partial(_model, cfg.recogniser)
+            runner.prepare(setup, hashlib.sha256(repr((trial_cfg, cfg.recogniser, warm)).encode()).hexdigest()[:16])
         resumed = len(done)
         steps(resumed, len(planned), "")
         start = time.perf_counter()
@@ -265,14 +289,9 @@ def run_design(
             cond = "with" if result.adaptive else "without"
             steps(len(done), len(planned), f"{result.scenario} subject {result.subject} {cond}")
 
-        if jobs <= 1 or len(todo) <= 1:
-            for item in todo:
-                finished(*_run_job_at(item))
-        else:
-            ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
-            with ctx.Pool(min(jobs, len(todo)), initializer=_ignore_interrupts) as pool:
-                for index, result in pool.imap_unordered(_run_job_at, todo):
-                    finished(index, result)
+        for index, result in runner.map_unordered(_run_job_at, todo):
+            if index not in done:  # a trial run twice (its first worker lost after finishing it) counts once
+                finished(index, result)
         wall = time.perf_counter() - start
     finally:
         if store is not None:
@@ -447,6 +466,7 @@ def run_attending_experiment(
     resume: Resume | None = None,
     steps: Progress = no_progress,
     note: Callable[[str], None] | None = None,
+    engine: Engine | None = None,
 ) -> tuple[dict[str, Any], list[TrialResult]]:
     """Run the whole design; the summary JSON and every trial's result (recorded as ``recordings`` says).
 
@@ -456,9 +476,9 @@ def run_attending_experiment(
     ``recogniser`` says which model and thresholds recognised (:meth:`RecogniserChoice.describe`).
     """
     paths = list(scenario_paths) if scenario_paths is not None else shipped_scenarios()
-    run = run_design(paths, cfg, jobs, progress, recordings, groups, resume, steps, note)
+    run = run_design(paths, cfg, jobs, progress, recordings, groups, resume, steps, note, engine=engine)
     group_of = None if groups is None else {load_scenario(p).name: label for p, label in groups.items()}
-    summary = summarise(run.results, run.wall_s, jobs, group_of)
+    summary = summarise(run.results, run.wall_s, jobs if engine is None else engine.workers, group_of)
     summary["resumed_trials"] = run.resumed
     summary["recogniser"] = cfg.choice.describe(cfg.trial_config().attendant.state_machine, _model(cfg.recogniser))
     return summary, run.results

@@ -15,8 +15,10 @@ simulated subjects each, then reports, beside each target:
   least 10 and cycle p99 at most 25 ms (both depend on the machine's load: read them with
   the load beside them).
 
-Results are appended per trial to ``out/family/results.jsonl`` and ``out/shipped/results.jsonl``,
-so the same command after an interruption continues where it stopped.
+Results are appended per trial to ``out/family/results.jsonl`` and ``out/shipped/results.jsonl``
+(or to a results store, :mod:`attendant.experiments.trial_store`), so the same command after an
+interruption continues where it stopped. The trials run on a process pool of ``jobs``, or on an
+:class:`~attendant.experiments.engine.Engine` (a Dask cluster).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from attendant.experiments.attending import ExperimentConfig, Resume, run_attending_experiment
+from attendant.experiments.engine import Engine
 from attendant.experiments.groups import family_groups
 from attendant.experiments.standing import stand_up_summary
 from attendant.experiments.trial import TrialResult
@@ -120,15 +123,21 @@ def run_safety_bench(
     jobs: int = 2,
     steps: Progress = no_progress,
     note: Callable[[str], None] | None = None,
+    engine: Engine | None = None,
+    store: Path | None = None,
 ) -> dict[str, Any]:
-    """Run the benchmark into ``out``; its JSON (see the module docstring)."""
+    """Run the benchmark into ``out``; its JSON (see the module docstring).
+
+    ``engine``: where the trials run (default: ``jobs`` processes); ``store``: keep the trials in
+    this results store instead of ``out``'s results files.
+    """
     groups: dict[Path, str] = {}
     for name in cfg.families:
         groups.update(family_groups(f"{name}:{cfg.split}", cfg.per_family, out / "families" / name))
     exp = ExperimentConfig(subjects=1, seed=cfg.seed)
     arguments = {"split": cfg.split, "per_family": cfg.per_family, "families": list(cfg.families)}
-    resume = Resume(out / "families" / "results.jsonl", "bench safety", arguments)
-    summary, results = run_attending_experiment(exp, jobs, [], None, None, groups, resume, steps, note)
+    resume = Resume(out / "families" / "results.jsonl", "bench safety", arguments, store=store)
+    summary, results = run_attending_experiment(exp, jobs, [], None, None, groups, resume, steps, note, engine)
     family_of = {load_scenario(p).name: label.partition(":")[0] for p, label in groups.items()}
     ups = stand_up_summary(results)
     first = split_range(cfg.split).first
@@ -157,10 +166,10 @@ def run_safety_bench(
     }
     if cfg.subjects:
         shipped_cfg = ExperimentConfig(subjects=cfg.subjects, seed=cfg.seed)
-        resume = Resume(out / "shipped" / "results.jsonl", "bench safety", {"subjects": cfg.subjects})
+        resume = Resume(out / "shipped" / "results.jsonl", "bench safety", {"subjects": cfg.subjects}, store=store)
         (out / "shipped").mkdir(parents=True, exist_ok=True)
         shipped, shipped_results = run_attending_experiment(
-            shipped_cfg, jobs, shipped_scenarios(), None, None, None, resume, steps, note
+            shipped_cfg, jobs, shipped_scenarios(), None, None, None, resume, steps, note, engine
         )
         steady = shipped["follow_distance_steady_m_median"]
         figures.update(

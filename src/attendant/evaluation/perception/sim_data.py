@@ -9,13 +9,18 @@ within ``match_radius_m`` of a true leg is a leg and every other one a non-leg.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from attendant.evaluation.perception.dataset import NOT_LEG, UNLABELLED, ClusterSet, LabellingConfig, label_scans
 from attendant.types import FloatArray, LaserScan, Pose2D, Twist2D
+
+if TYPE_CHECKING:
+    from attendant.world.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -61,40 +66,90 @@ def _follow_command(robot: Pose2D, target: Pose2D, distance_m: float) -> Twist2D
     )
 
 
-def simulated_frames(config: SimDataConfig, frames: int) -> Iterator[SimFrame]:
-    """``frames`` rig frames from the scenarios of ``config`` in turn, episodes seeded from ``config.seed``."""
-    from attendant.sim import SimEnv
+@dataclass(frozen=True)
+class SimEpisode:
+    """One episode of :func:`simulated_frames`: its scenario file, seed, following distance (m) and frames."""
+
+    scenario: Path
+    seed: int
+    distance_m: float
+    frames: int
+
+
+def episode_plan(config: SimDataConfig, frames: int) -> list[SimEpisode]:
+    """The episodes that make ``frames`` rig frames, in order: scenarios in turn, seeds and distances from ``config.seed``."""
+    from attendant.sim.config import SimConfig
     from attendant.world.scenario import load_scenario, resolve_scenario, shipped_scenarios
 
     files = [resolve_scenario(n) for n in config.scenarios] if config.scenarios else shipped_scenarios()
-    scenarios = [load_scenario(p) for p in files]
+    durations = [load_scenario(p).duration_s for p in files]
+    dt_s = SimConfig().dt_s
     rng = np.random.default_rng(config.seed)
+    plan: list[SimEpisode] = []
     produced = 0
-    episode = 0
     while produced < frames:
-        scenario = scenarios[episode % len(scenarios)]
-        env = SimEnv(scenario)
-        env.reset(int(rng.integers(2**31)))
+        k = len(plan) % len(files)
+        seed = int(rng.integers(2**31))
         lo, hi = config.follow_distance_range_m
         distance = float(rng.uniform(lo, hi))
-        steps = int(scenario.duration_s / env.dt_s)
-        truth = env.truth()
-        for k in range(steps):
-            target = truth.target.pose
-            obs, truth = env.step(_follow_command(truth.robot, target, distance))
-            if k % config.stride_steps:
+        steps = int(durations[k] / dt_s)
+        n = min(-(-steps // config.stride_steps), frames - produced)
+        plan.append(SimEpisode(files[k], seed, distance, n))
+        produced += n
+    return plan
+
+
+def episode_frames(episode: SimEpisode, stride_steps: int, scenario: Scenario | None = None) -> Iterator[SimFrame]:
+    """The rig frames of one planned episode: a ground-truth follower, a frame every ``stride_steps`` steps."""
+    from attendant.sim import SimEnv
+    from attendant.world.scenario import load_scenario
+
+    scenario = scenario if scenario is not None else load_scenario(episode.scenario)
+    env = SimEnv(scenario)
+    env.reset(episode.seed)
+    steps = int(scenario.duration_s / env.dt_s)
+    truth = env.truth()
+    produced = 0
+    for k in range(steps):
+        target = truth.target.pose
+        obs, truth = env.step(_follow_command(truth.robot, target, episode.distance_m))
+        if k % stride_steps:
+            continue
+        yield SimFrame(
+            scans=obs.scans,
+            robot=truth.robot,
+            legs_xy_m=tuple(p.legs_xy_m for p in truth.people),
+            people=tuple(p.pose for p in truth.people),
+            walking=tuple(p.state.value == "walking" for p in truth.people),
+        )
+        produced += 1
+        if produced >= episode.frames:
+            return
+
+
+def simulated_frames(config: SimDataConfig, frames: int) -> Iterator[SimFrame]:
+    """``frames`` rig frames from the scenarios of ``config`` in turn, episodes seeded from ``config.seed``."""
+    from attendant.world.scenario import load_scenario
+
+    loaded: dict[Path, Scenario] = {}
+    for episode in episode_plan(config, frames):
+        scenario = loaded.setdefault(episode.scenario, load_scenario(episode.scenario))
+        yield from episode_frames(episode, config.stride_steps, scenario)
+
+
+def shin_pairs(
+    frames: Iterable[SimFrame], limit: int | None = None, leg_scan_max_height_m: float = 0.6
+) -> list[tuple[LaserScan, FloatArray]]:
+    """The shin-height scans of ``frames`` with their true legs in the scanner's frame, at most ``limit`` (None: all)."""
+    pairs: list[tuple[LaserScan, FloatArray]] = []
+    for frame in frames:
+        for scan in frame.scans:
+            if scan.height_m is not None and scan.height_m > leg_scan_max_height_m:
                 continue
-            yield SimFrame(
-                scans=obs.scans,
-                robot=truth.robot,
-                legs_xy_m=tuple(p.legs_xy_m for p in truth.people),
-                people=tuple(p.pose for p in truth.people),
-                walking=tuple(p.state.value == "walking" for p in truth.people),
-            )
-            produced += 1
-            if produced >= frames:
-                return
-        episode += 1
+            pairs.append((scan, legs_in_scanner_frame(frame, scan)))
+            if limit is not None and len(pairs) >= limit:
+                return pairs
+    return pairs
 
 
 def legs_in_scanner_frame(frame: SimFrame, scan: LaserScan) -> FloatArray:
@@ -109,16 +164,12 @@ def simulated_clusters(
     config: SimDataConfig, labelling: LabellingConfig, leg_scan_max_height_m: float = 0.6
 ) -> ClusterSet:
     """Labelled clusters of ``config.scans`` simulated shin-height scans (unmatched clusters are non-legs)."""
-    pairs: list[tuple[LaserScan, FloatArray | None]] = []
-    for frame in simulated_frames(config, max(1, config.scans // 2)):
-        for scan in frame.scans:
-            if scan.height_m is not None and scan.height_m > leg_scan_max_height_m:
-                continue
-            pairs.append((scan, legs_in_scanner_frame(frame, scan)))
-            if len(pairs) >= config.scans:
-                break
-        if len(pairs) >= config.scans:
-            break
-    sets = label_scans(pairs, labelling.segmentation, labelling.candidates, labelling.match_radius_m)
+    frames = simulated_frames(config, max(1, config.scans // 2))
+    return label_pairs(shin_pairs(frames, config.scans, leg_scan_max_height_m), labelling)
+
+
+def label_pairs(pairs: Sequence[tuple[LaserScan, FloatArray | None]], labelling: LabellingConfig) -> ClusterSet:
+    """The labelled clusters of shin scans with their true legs (unmatched clusters are non-legs)."""
+    sets = label_scans(list(pairs), labelling.segmentation, labelling.candidates, labelling.match_radius_m)
     labels = np.where(sets.labels == UNLABELLED, NOT_LEG, sets.labels)
     return ClusterSet(sets.features, labels, sets.scan_index, sets.candidate, sets.missed_labels)

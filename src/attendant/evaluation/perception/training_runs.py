@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from attendant.evaluation.perception.dataset import ClusterSet
+from attendant.evaluation.perception.dataset import ClusterSet, LabellingConfig
 from attendant.evaluation.perception.scores import evaluate_clusters, scores_from_counts
-from attendant.evaluation.perception.sim_data import simulated_clusters
+from attendant.evaluation.perception.sim_data import SimDataConfig, simulated_clusters
 from attendant.evaluation.perception.training import (
     BagPart,
     FoldScores,
@@ -183,14 +183,18 @@ def leave_one_bag_out_steps(
 
 
 def gather_training_data_steps(
-    config: TrainingConfig, bags: LabelledBags, progress: Progress = no_progress
+    config: TrainingConfig,
+    bags: LabelledBags,
+    progress: Progress = no_progress,
+    simulate: Callable[[SimDataConfig, LabellingConfig], ClusterSet] = simulated_clusters,
 ) -> TrainingData:
     """:func:`~attendant.evaluation.perception.training.gather_training_data`, source by source, told to ``progress``.
 
     The same data: each positive bag, each negative bag, then the simulated scans (one step)
     are read and labelled in that order. Then
     :func:`~attendant.evaluation.perception.training.fit_training_data` fits them, counting
-    its trees: the bulk of the time, about 100 s with the default 150 trees.
+    its trees: the bulk of the time, about 100 s with the default 150 trees. ``simulate`` makes
+    the simulated clusters (the same ones on an engine: ``attendant.experiments.detector_data``).
     """
     lab = config.labelling
     total = len(config.positive) + len(config.negative) + (1 if config.sim.scans > 0 else 0)
@@ -218,7 +222,7 @@ def gather_training_data_steps(
         step()
     sim = None
     if config.sim.scans > 0:
-        sim = simulated_clusters(config.sim, lab)
+        sim = simulate(config.sim, lab)
         step()
     return assemble_training_data(positive, negative, sim, config.unlabelled_as_negative)
 
