@@ -46,7 +46,7 @@ TARGETS = {"page_hz_min": 10.0, "rtf_min": 10.0, "stop_ms_max": 50.0}
 """The targets the result is checked against."""
 
 
-class _LogTimes(logging.Handler):
+class StopLogTimes(logging.Handler):
     """Keeps the creation time (s, epoch) of every ``stop`` and ``stop_obeyed`` record."""
 
     def __init__(self) -> None:
@@ -139,7 +139,7 @@ def _window(service: Service, url: str, seconds: float, stops: int) -> dict[str,
     last = service.runner.latest()
     got = list(page.received)
     channels = fox.by_topic()
-    handler = _LogTimes()
+    handler = StopLogTimes()
     logger = logging.getLogger("attendant.serve")
     logger.addHandler(handler)
     previous = logger.level

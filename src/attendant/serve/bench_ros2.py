@@ -35,6 +35,7 @@ from attendant.io.ros2 import conversions as cv
 from attendant.io.ros2 import msgs
 from attendant.io.ros2.attendant_node import AttendantNodeConfig
 from attendant.io.ros2.node import Node, NodeConfig
+from attendant.serve.bench import StopLogTimes
 from attendant.serve.controls import Controls
 from attendant.serve.ros2_loop import NodeLoop
 from attendant.serve.service import Service, ServiceConfig
@@ -102,22 +103,6 @@ class BaseEars:
         self.node.close()
 
 
-class _StopLog(logging.Handler):
-    """The creation times (s, epoch) of the ``stop`` and ``stop_obeyed`` records of ``attendant.serve``."""
-
-    def __init__(self) -> None:
-        super().__init__(logging.INFO)
-        self.stops: list[float] = []
-        self.obeyed: list[float] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        kind = record.args[0] if isinstance(record.args, tuple) and record.args else None
-        if kind == "stop":
-            self.stops.append(record.created)
-        elif kind == "stop_obeyed":
-            self.obeyed.append(record.created)
-
-
 def _driving(cmd: Twist2D | None) -> bool:
     return cmd is not None and math.hypot(cmd.vx_mps, cmd.vy_mps) > DRIVING_MPS
 
@@ -153,7 +138,7 @@ def run_ros2_bench(
         return NodeLoop(NodeConfig("attendant", domain_id), controls, True, scenario, node_config)
 
     service = Service(None, ServiceConfig(port=0, foxglove_port=None), loop)
-    log = _StopLog()
+    log = StopLogTimes()
     logger = logging.getLogger("attendant.serve")
     logger.addHandler(log)
     old_level = logger.level
