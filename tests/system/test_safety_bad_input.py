@@ -102,6 +102,10 @@ def test_a_target_not_seated_is_backed_off_to_the_hold_distance_and_a_seated_one
     # walking away from the robot: no back-off (the robot is catching up, not in their way)
     leaving = _track(1, 2.85, 2.5, vx=0.8)
     assert _layer(_open()).filter(Twist2D(0.0, 0.0, 0.0), "", _scene(robot, leaving)).cmd.vx_mps >= 0.0
+    # recognised as sitting but not (or no longer, after a blip of the legs' track) counted as
+    # seated: no back-off either (the robot would leave its waiting position at every blip)
+    sitting = dataclasses.replace(_scene(robot, near), state=HumanState.SITTING)
+    assert _layer(_open()).filter(Twist2D(0.0, 0.0, 0.0), "", sitting).cmd.vx_mps == 0.0
     # seated (recognised sitting, still for the still time): the robot may wait nearer
     layer = _layer(_open())
     seated = dataclasses.replace(_scene(robot, near), state=HumanState.SITTING)

@@ -183,10 +183,13 @@ class SafetyLayer:
         sep, pose, target, now = self.separation, scene.pose, scene.target, scene.stamp_s
         if now - scene.rose_at_s > self.make_room_s:
             rx, ry = retreat_velocity(pose, nearby, sep, seated)
-            if target.track_id in seated or not scene.target_seen or walking_away(pose, target, sep):
+            sitting = scene.state is HumanState.SITTING
+            if target.track_id in seated or sitting or not scene.target_seen or walking_away(pose, target, sep):
                 return rx, ry
-            # the target, not seated, is kept at the hold distance: a person who sat down without
-            # being recognised (following only) or who steps towards the robot may rise and walk
+            # the target, not recognised as sitting, is kept at the hold distance: a person who sat
+            # down without being recognised (following only) or who steps towards the robot may rise
+            # and walk. (One recognised as sitting whose seated legs' track blips faster stops
+            # counting as seated for a moment: backing off then would undo the waiting position.)
             qx, qy = retreat_velocity(pose, [target], dataclasses.replace(sep, min_separation_m=sep.hold_m))
             return (qx, qy) if math.hypot(qx, qy) > math.hypot(rx, ry) else (rx, ry)
         if self._rise[0] != scene.rose_at_s:
