@@ -134,10 +134,17 @@ def test_a_seated_target_stays_seated_through_a_speed_blip_but_not_when_leaving(
     assert timer.update(t, 0.25, sitting=True)
     t += dt
     assert timer.update(t, 0.05, sitting=True)
-    # stepping off, or the state leaving Sitting: no longer seated, and the timer starts over
+    # one fast update (a blip of the seated legs' track): still seated
     t += dt
-    assert not timer.update(t, CFG.seated_release_speed_mps, sitting=True)
+    assert timer.update(t, CFG.seated_release_speed_mps, sitting=True)
     t += dt
+    assert timer.update(t, 0.0, sitting=True)
+    # stepping off (fast for seated_release_s), or the state leaving Sitting: no longer seated,
+    # and the timer starts over
+    fast = [timer.update(t + k * dt, CFG.seated_release_speed_mps, sitting=True) for k in range(1, 20)]
+    assert fast[0] and not fast[-1]
+    assert sum(fast) == round(CFG.seated_release_s / dt)  # seated until the speed lasted that long
+    t += 20 * dt
     assert not timer.update(t, 0.0, sitting=True)
     for _ in range(round(CFG.still_time_s / dt) + 2):
         t += dt

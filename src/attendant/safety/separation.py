@@ -48,6 +48,10 @@ class SeparationConfig:
         seated_release_speed_mps: once counted as seated, the target stays so while recognised
             as seated and slower than this (m/s): a blip of the seated legs' tracked speed must
             not push the robot off its waiting position (see :class:`SeatedTimer`).
+        seated_release_s: and is released only once that fast for this long in a row (s): one
+            blip of the seated legs' track (a single fast update) released the target for 1.5 s,
+            and the robot backed off its waiting position and came back. A rise seen at the
+            torso, or leaving Sitting, releases at once.
         retreat_gain_per_s: how fast the robot backs off per metre of lost separation (1/s).
         retreat_max_mps: the fastest it backs off (m/s).
         retreat_lookahead_s: how far ahead a person's approach is extrapolated (s).
@@ -75,6 +79,7 @@ class SeparationConfig:
     still_speed_mps: float = 0.15
     still_time_s: float = 1.5
     seated_release_speed_mps: float = 0.3
+    seated_release_s: float = 0.3
     retreat_gain_per_s: float = 2.0
     retreat_max_mps: float = 0.8
     retreat_lookahead_s: float = 0.6
@@ -107,6 +112,7 @@ class SeatedTimer:
     def __init__(self, cfg: SeparationConfig) -> None:
         self.cfg = cfg
         self._still_since_s: float | None = None
+        self._fast_since_s: float | None = None  # since when a seated target has been fast
         self._seated_now = False
 
     def update(self, stamp_s: float, speed_mps: float, sitting: bool, torso_seated: bool | None = None) -> bool:
@@ -117,8 +123,17 @@ class SeatedTimer:
         """
         cfg = self.cfg
         limit = cfg.seated_release_speed_mps if self._seated_now else cfg.still_speed_mps
-        if not sitting or speed_mps >= limit:
+        fast = speed_mps >= limit
+        if fast and self._seated_now and sitting:
+            # seated: released only by a speed that lasts seated_release_s (a blip is no step)
+            if self._fast_since_s is None:
+                self._fast_since_s = stamp_s
+            fast = stamp_s - self._fast_since_s >= cfg.seated_release_s - 1e-9
+        else:
+            self._fast_since_s = None
+        if not sitting or fast:
             self._still_since_s = None
+            self._fast_since_s = None
         elif self._still_since_s is None:
             self._still_since_s = stamp_s
         still = self._still_since_s is not None and stamp_s - self._still_since_s >= cfg.still_time_s

@@ -149,6 +149,7 @@ class Attendant:
         self._rose_at_s = -math.inf
         self._settled = False  # the target counts as seated for the separation rule
         self._torso_seated: bool | None = None  # the torso's verdict before that (None: none)
+        self._was_seated = False  # the target counted as seated since they were last recognised sitting
         self._cap_mps = math.inf  # this frame's speed cap on the motion's command (m/s)
         self._cap_reason = ""  # and why
 
@@ -220,10 +221,12 @@ class Attendant:
             cmd, stopped_by = self._guard(look, "target lost" if unseen is None else unseen.reason, frame, seen=False)
             return self._report(stamp_s, cmd, pose, tracked, ActionKind.HOLD, None, stopped_by)
         follow = d.action is ActionKind.FOLLOW
+        if self._state is not HumanState.SITTING:
+            self._was_seated = False
         if (
             d.action is ActionKind.GO_TO_WAITING_POSITION
             and self._state is HumanState.SITTING
-            and not self._settled
+            and not (self._settled or self._was_seated)
             and d.goal is not None
         ):
             # recognised as sitting, but not seated yet (standing by the seat, stepping back to it,
@@ -346,6 +349,9 @@ class Attendant:
         with self.clock.stage("safety"):
             guarded = self.safety.filter(cmd, reason, scene)
         self._settled = guarded.seated
+        # seated once in this sitting: a blip of the seated legs' track that stops them counting
+        # as seated for a moment does not send the robot back to the staging point
+        self._was_seated = self._was_seated or guarded.seated
         self._last_cmd = guarded.cmd
         return guarded.cmd, guarded.reason
 
