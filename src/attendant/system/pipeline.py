@@ -57,7 +57,7 @@ from attendant.system.interfaces import (
 from attendant.system.motion import STOP, Motion, MotionFrame, planning_people
 from attendant.system.odometry import VelocityFilter
 from attendant.system.output import StackOutput
-from attendant.system.report import CycleReport
+from attendant.system.report import CycleReport, capped
 from attendant.system.seats import drop_seat_legs
 from attendant.system.timing import StageClock
 from attendant.system.unseen import UnseenWatch, look_rate
@@ -149,7 +149,9 @@ class Attendant:
         self._rose_at_s = -math.inf
         self._settled = False  # the target counts as seated for the separation rule
         self._torso_seated: bool | None = None  # the torso's verdict before that (None: none)
-        self._was_seated = False  # the target counted as seated since they were last recognised sitting
+        self._was_seated = (
+            False  # the target counted as seated since they were last recognised sitting (``_settled`` implies it)
+        )
         self._cap_mps = math.inf  # this frame's speed cap on the motion's command (m/s)
         self._cap_reason = ""  # and why
 
@@ -226,7 +228,7 @@ class Attendant:
         if (
             d.action is ActionKind.GO_TO_WAITING_POSITION
             and self._state is HumanState.SITTING
-            and not (self._settled or self._was_seated)
+            and not self._was_seated
             and d.goal is not None
         ):
             # recognised as sitting, but not seated yet (standing by the seat, stepping back to it,
@@ -329,10 +331,7 @@ class Attendant:
         The translation is first capped at this frame's speed cap (``unseen.look_speed_mps`` while
         looking for a target gone unseen).
         """
-        speed = math.hypot(cmd.vx_mps, cmd.vy_mps)
-        if speed > self._cap_mps:
-            k = self._cap_mps / speed
-            cmd = Twist2D(cmd.vx_mps * k, cmd.vy_mps * k, cmd.wz_radps)
+        cmd = capped(cmd, self._cap_mps)
         reason = reason or self._cap_reason
         scene = SafetyScene(
             frame.stamp_s,

@@ -70,10 +70,19 @@ class CycleReport:
         The translation ``(vx, vy)`` is scaled by ``max_speed_mps / |(vx, vy)|`` when faster;
         the turn rate is kept. ``stopped_by`` becomes ``reason`` unless it says something already.
         """
-        cmd = self.cmd
-        speed = math.hypot(cmd.vx_mps, cmd.vy_mps)
-        if speed <= max_speed_mps:
+        slowed = capped(self.cmd, max_speed_mps)
+        if slowed is self.cmd:
             return self
-        k = max_speed_mps / speed
-        slowed = Twist2D(cmd.vx_mps * k, cmd.vy_mps * k, cmd.wz_radps)
         return dataclasses.replace(self, cmd=slowed, stopped_by=self.stopped_by or reason)
+
+
+def capped(cmd: Twist2D, max_speed_mps: float) -> Twist2D:
+    """``cmd`` with its translation ``(vx, vy)`` scaled down to ``max_speed_mps`` (m/s) when faster (else ``cmd`` itself).
+
+    The turn rate is kept.
+    """
+    speed = math.hypot(cmd.vx_mps, cmd.vy_mps)
+    if speed <= max_speed_mps:
+        return cmd
+    k = max_speed_mps / speed
+    return Twist2D(cmd.vx_mps * k, cmd.vy_mps * k, cmd.wz_radps)
