@@ -15,6 +15,7 @@ from attendant.commands.common import Command, emit, seed
 from attendant.commands.long_run import stop_on_signals
 from attendant.commands.ros2_support import (
     STACK_HELP,
+    add_attendant_node_options,
     add_graph_options,
     load_scenario,
     node_config,
@@ -127,24 +128,7 @@ def _add_run(parser: argparse.ArgumentParser) -> None:
         help="scenario YAML or shipped name giving the registered seats and the map now (default: both from the "
         "graph, /seats and /map, as ros2 sim publishes them)",
     )
-    parser.add_argument(
-        "--scan-topic",
-        action="append",
-        default=None,
-        metavar="TOPIC",
-        help="scan topic (repeatable; default the four of the simulator's rig)",
-    )
-    parser.add_argument(
-        "--initial-pose",
-        type=float,
-        nargs=3,
-        default=None,
-        metavar=("X_M", "Y_M", "YAW_RAD"),
-        help="the robot's start in the map (m, m, rad); later /initialpose messages (RViz) move it",
-    )
-    parser.add_argument(
-        "--no-tf", action="store_true", help="do not publish map -> odom on tf (another node owns it, e.g. amcl)"
-    )
+    add_attendant_node_options(parser)
     parser.add_argument(
         "--frame-window",
         type=float,

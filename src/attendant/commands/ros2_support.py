@@ -37,7 +37,8 @@ def _default_domain_id() -> int:
         raise AttendantError(f"ROS_DOMAIN_ID must be an integer, got {value!r}") from None
 
 
-def add_graph_options(parser: argparse.ArgumentParser) -> None:
+def add_address_options(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--domain-id`` and ``--remap``: where a node lives on the DDS graph (:func:`node_config` reads them)."""
     parser.add_argument(
         "--domain-id", type=int, default=None, help="DDS domain (default: $ROS_DOMAIN_ID, else 0); 0-232"
     )
@@ -48,6 +49,33 @@ def add_graph_options(parser: argparse.ArgumentParser) -> None:
         metavar="FROM:=TO",
         help="rename a topic (repeatable), e.g. odom:=base/odom",
     )
+
+
+def add_attendant_node_options(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--scan-topic``, ``--initial-pose`` and ``--no-tf`` of the attendant's node (``ros2 run``, ``serve --ros2``)."""
+    parser.add_argument(
+        "--scan-topic",
+        action="append",
+        default=None,
+        metavar="TOPIC",
+        help="scan topic (repeatable; default the four of the simulator's rig)",
+    )
+    parser.add_argument(
+        "--initial-pose",
+        type=float,
+        nargs=3,
+        default=None,
+        metavar=("X_M", "Y_M", "YAW_RAD"),
+        help="the robot's start in the map (m, m, rad); later /initialpose messages (RViz) move it",
+    )
+    parser.add_argument(
+        "--no-tf", action="store_true", help="do not publish map -> odom on tf (another node owns it, e.g. amcl)"
+    )
+
+
+def add_graph_options(parser: argparse.ArgumentParser) -> None:
+    """:func:`add_address_options` and ``--record``."""
+    add_address_options(parser)
     parser.add_argument(
         "--record",
         type=Path,

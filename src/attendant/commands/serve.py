@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from attendant.commands.common import Command, emit, jsonable, seed
+from attendant.commands.ros2_support import add_address_options, add_attendant_node_options
 from attendant.errors import AttendantError
 
 if TYPE_CHECKING:
@@ -104,31 +105,9 @@ def _add_serve_arguments(parser: argparse.ArgumentParser) -> None:
         help="run the attendant's ROS 2 node (as 'attendant ros2 run') on the DDS graph and serve it, instead of "
         "the in-process simulator",
     )
-    ros.add_argument("--domain-id", type=int, default=None, help="DDS domain (default: $ROS_DOMAIN_ID, else 0); 0-232")
-    ros.add_argument(
-        "--remap",
-        action="append",
-        default=[],
-        metavar="FROM:=TO",
-        help="rename a topic (repeatable), e.g. odom:=base/odom",
-    )
-    ros.add_argument(
-        "--initial-pose",
-        type=float,
-        nargs=3,
-        default=None,
-        metavar=("X_M", "Y_M", "YAW_RAD"),
-        help="the robot's start in the map (m, m, rad); later /initialpose messages (RViz) move it",
-    )
-    ros.add_argument(
-        "--scan-topic",
-        action="append",
-        default=None,
-        metavar="TOPIC",
-        help="scan topic (repeatable; default the four of the simulator's rig)",
-    )
+    add_address_options(ros)
+    add_attendant_node_options(ros)
     ros.add_argument("--config", type=Path, default=None, help="the attendant's configuration file (YAML)")
-    ros.add_argument("--no-tf", action="store_true", help="do not publish map -> odom on tf (another node owns it)")
     ros.add_argument(
         "--wait-for-map",
         type=float,
